@@ -1,0 +1,14 @@
+#pragma once
+
+// One Register function per subcommand, each in its own file (apps/commands/<name>_command.cc).
+// A command parses its options there and calls a function that tests can call too.
+
+#include <CLI/CLI.hpp>
+
+namespace mavis::apps {
+
+void RegisterDatasetCommand(CLI::App& app);
+void RegisterEvalCommand(CLI::App& app);
+void RegisterDemoCommand(CLI::App& app);
+
+}  // namespace mavis::apps

@@ -1,0 +1,14 @@
+find_package(benchmark REQUIRED)
+
+# mavis_add_benchmark(name SRCS ... DEPS ...): a Google Benchmark program bench_<name>.
+function(mavis_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
+  add_executable(bench_${name} ${ARG_SRCS})
+  target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark_main)
+endfunction()
+
+foreach(module geometry cameras io eval)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+mavis_add_library(cameras
+  SRCS camera_model.cc
+  DEPS mavis::base mavis::geometry)

@@ -1,0 +1,1 @@
+#include "mavis/cameras/camera_model.h"

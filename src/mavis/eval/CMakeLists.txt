@@ -1,0 +1,3 @@
+mavis_add_library(eval
+  SRCS
+  DEPS mavis::base mavis::geometry)

@@ -1,0 +1,139 @@
+#include "mavis/io/field_reader.h"
+
+#include <charconv>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "mavis/base/errors.h"
+
+namespace mavis {
+
+namespace {
+
+std::string_view Trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
+
+}  // namespace
+
+bool IsCommentOrBlank(std::string_view line) {
+  const std::string_view t = Trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+FieldReader::FieldReader(std::string_view line, const std::filesystem::path& path,
+                         std::int64_t line_no, char delimiter)
+    : path_(path), line_no_(line_no) {
+  line = Trim(line);
+  if (delimiter == ' ') {
+    std::size_t pos = 0;
+    while (pos < line.size()) {
+      const auto start = line.find_first_not_of(" \t", pos);
+      if (start == std::string_view::npos) break;
+      auto end = line.find_first_of(" \t", start);
+      if (end == std::string_view::npos) end = line.size();
+      fields_.emplace_back(line.substr(start, end - start));
+      pos = end;
+    }
+    return;
+  }
+  std::size_t pos = 0;
+  while (true) {
+    const auto end = line.find(delimiter, pos);
+    fields_.emplace_back(Trim(line.substr(pos, end == std::string_view::npos ? end : end - pos)));
+    if (end == std::string_view::npos) break;
+    pos = end + 1;
+  }
+}
+
+void FieldReader::ExpectSize(std::size_t n) const {
+  if (fields_.size() != n) Fail(fmt::format("expected {} fields, got {}", n, fields_.size()));
+}
+
+void FieldReader::ExpectSize(std::size_t lo, std::size_t hi) const {
+  if (fields_.size() < lo || fields_.size() > hi) {
+    Fail(fmt::format("expected {} to {} fields, got {}", lo, hi, fields_.size()));
+  }
+}
+
+void FieldReader::CheckIndex(std::size_t i) const {
+  if (i >= fields_.size()) {
+    Fail(fmt::format("missing column {} (the line has {} fields)", i + 1, fields_.size()));
+  }
+}
+
+double FieldReader::Double(std::size_t i) const {
+  CheckIndex(i);
+  const std::string& s = fields_[i];
+  double value = 0.0;
+  const char* begin = s.data();
+  const char* end = s.data() + s.size();
+  if (!s.empty() && *begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (s.empty() || ec == std::errc::invalid_argument || ptr != end) {
+    Fail(i, fmt::format("'{}' is not a number", s));
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(value)) {
+    Fail(i, fmt::format("'{}' is not a finite number", s));
+  }
+  return value;
+}
+
+std::int64_t FieldReader::Int64(std::size_t i) const {
+  CheckIndex(i);
+  const std::string& s = fields_[i];
+  std::int64_t value = 0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (s.empty() || ec == std::errc::invalid_argument || ptr != s.data() + s.size()) {
+    Fail(i, fmt::format("'{}' is not an integer", s));
+  }
+  if (ec == std::errc::result_out_of_range) Fail(i, fmt::format("'{}' is out of range", s));
+  return value;
+}
+
+Timestamp FieldReader::SecondsAsNs(std::size_t i) const {
+  CheckIndex(i);
+  const std::string& s = fields_[i];
+  // Exponent forms ("1.0e+00", KITTI times.txt) go through a double: they are small numbers.
+  if (s.find_first_of("eE") != std::string::npos) return FromSeconds(Double(i));
+  const bool negative = !s.empty() && s.front() == '-';
+  const std::string_view body = std::string_view(s).substr(negative ? 1 : 0);
+  const auto dot = body.find('.');
+  const std::string_view whole = body.substr(0, dot);
+  const std::string_view frac = dot == std::string_view::npos ? std::string_view{} : body.substr(dot + 1);
+  auto all_digits = [](std::string_view v) {
+    return v.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  if ((whole.empty() && frac.empty()) || !all_digits(whole) || !all_digits(frac) ||
+      whole.size() > 10) {
+    Fail(i, fmt::format("'{}' is not a time in seconds", s));
+  }
+  std::int64_t seconds = 0;
+  if (!whole.empty()) std::from_chars(whole.data(), whole.data() + whole.size(), seconds);
+  std::int64_t nanos = 0;
+  for (std::size_t k = 0; k < 9; ++k) nanos = nanos * 10 + (k < frac.size() ? frac[k] - '0' : 0);
+  if (frac.size() > 9 && frac[9] >= '5') ++nanos;  // round to the nearest nanosecond
+  const std::int64_t total = seconds * kNanosecondsPerSecond + nanos;
+  return negative ? -total : total;
+}
+
+Eigen::Vector3d FieldReader::Vector3(std::size_t first) const {
+  return {Double(first), Double(first + 1), Double(first + 2)};
+}
+
+const std::string& FieldReader::String(std::size_t i) const {
+  CheckIndex(i);
+  return fields_[i];
+}
+
+void FieldReader::Fail(std::size_t column, const std::string& what) const {
+  throw InputError(path_, line_no_, fmt::format("column {}: {}", column + 1, what));
+}
+
+void FieldReader::Fail(const std::string& what) const { throw InputError(path_, line_no_, what); }
+
+}  // namespace mavis

@@ -1,0 +1,3 @@
+mavis_add_test(base_test
+  SRCS errors_test.cc rng_test.cc timestamp_test.cc
+  DEPS mavis::base)
