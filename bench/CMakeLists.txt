@@ -7,8 +7,7 @@ function(mavis_add_benchmark name)
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark_main)
 endfunction()
 
-foreach(module geometry cameras io eval)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+# One file per bench group (bench/<group>.cmake), each with one owner.
+foreach(group geometry cameras io_euroc io_formats eval)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake OPTIONAL)
 endforeach()

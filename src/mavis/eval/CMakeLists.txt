@@ -1,3 +1,0 @@
-mavis_add_library(eval
-  SRCS
-  DEPS mavis::base mavis::geometry)
