@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   mavis::apps::RegisterDemoCommand(app);  // one line per subcommand, in --help order
   mavis::apps::RegisterDatasetCommand(app);
   mavis::apps::RegisterEvalCommand(app);
+  mavis::apps::RegisterBenchCommand(app);
 
   try {
     app.parse(argc, argv);

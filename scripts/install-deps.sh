@@ -9,6 +9,9 @@ packages=(
   # libraries (DESIGN.md section 4)
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   libfmt-dev nlohmann-json3-dev libtbb-dev
+  # simulator: OpenGL through a surfaceless EGL context (Mesa llvmpipe or a GPU), Embree rays,
+  # mesh files through assimp
+  libegl-dev libgl-dev libegl1-mesa-dev libgl1-mesa-dri libgles-dev libembree-dev libassimp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # figures (scripts run /usr/bin/python3 with Debian's numpy and matplotlib)

@@ -6,24 +6,30 @@ namespace mavis {
 
 namespace {
 
-constexpr double kSmallAngle = 1e-2;  // the Q(rho, phi) series below is exact to ~1e-12 here
+// Below this angle the coefficients of Q come from their Taylor series (four terms, exact to
+// double precision here); above it the closed forms have lost at most ~1e-15 to cancellation.
+constexpr double kSmallAngle = 0.1;
 
 // Barfoot's Q block of the SE(3) left Jacobian, for the [rho; phi] ordering.
 Eigen::Matrix3d LeftJacobianQ(const Eigen::Vector3d& rho, const Eigen::Vector3d& phi) {
   const double theta = phi.norm();
   const double theta2 = theta * theta;
-  double c1 = 0.0;
-  double c2 = 0.0;
-  double c3 = 0.0;
+  double c1 = 0.0;  // (theta - sin) / theta^3
+  double c2 = 0.0;  // (theta^2 + 2 cos - 2) / (2 theta^4)
+  double c3 = 0.0;  // (2 theta - 3 sin + theta cos) / (2 theta^5)
   if (theta < kSmallAngle) {
-    c1 = 1.0 / 6.0 - theta2 / 120.0;
-    c2 = 1.0 / 24.0 - theta2 / 720.0;
-    c3 = 1.0 / 120.0 - theta2 / 2520.0;
+    const double t4 = theta2 * theta2;
+    const double t6 = t4 * theta2;
+    c1 = 1.0 / 6.0 - theta2 / 120.0 + t4 / 5040.0 - t6 / 362880.0;
+    c2 = 1.0 / 24.0 - theta2 / 720.0 + t4 / 40320.0 - t6 / 3628800.0;
+    c3 = 1.0 / 120.0 - theta2 / 2520.0 + t4 / 120960.0 - t6 / 9979200.0;
   } else {
     const double s = std::sin(theta);
     const double c = std::cos(theta);
+    // 2 - 2 cos = 4 sin^2(theta / 2): 2 cos - 2 would carry cos' absolute rounding error.
+    const double s_half = std::sin(0.5 * theta);
     c1 = (theta - s) / (theta2 * theta);
-    c2 = (theta2 + 2.0 * c - 2.0) / (2.0 * theta2 * theta2);
+    c2 = (theta2 - 4.0 * s_half * s_half) / (2.0 * theta2 * theta2);
     c3 = (2.0 * theta - 3.0 * s + theta * c) / (2.0 * theta2 * theta2 * theta);
   }
   const Eigen::Matrix3d P = SO3d::Hat(phi);

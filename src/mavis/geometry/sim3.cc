@@ -10,32 +10,56 @@ namespace {
 
 // W(phi, sigma) = integral_0^1 exp(sigma tau) Exp(tau phi) dtau = C I + A [phi]x + B [phi]x^2,
 // the matrix that maps rho to the translation in Sim3 Exp.
+//
+// With z = sigma + i theta and f(z) = (e^z - 1) / z = integral_0^1 e^(z tau) dtau:
+//   C = f(sigma),  A = Im f(z) / theta,  B = (f(sigma) - Re f(z)) / theta^2.
+// The closed forms of A lose eps / |z|^2 to cancellation, so for |z| < 1 the three come from the
+// power series f(z) = sum z^n / (n+1)!, with Im(z^n) / theta and (sigma^n - Re z^n) / theta^2
+// carried by recurrences that never divide by theta.
 Eigen::Matrix3d SimilarityW(const Eigen::Vector3d& phi, double sigma) {
   const double theta = phi.norm();
   const double theta2 = theta * theta;
-  const double C = std::abs(sigma) < 1e-12 ? 1.0 : std::expm1(sigma) / sigma;
   double A = 0.0;
   double B = 0.0;
-  if (theta < 1e-4) {
-    // sin(theta tau)/theta -> tau and (1 - cos(theta tau))/theta^2 -> tau^2/2.
-    if (std::abs(sigma) < 1e-3) {
-      A = 0.5 + sigma / 3.0 + sigma * sigma / 8.0 + sigma * sigma * sigma / 30.0;
-      B = 1.0 / 6.0 + sigma / 8.0 + sigma * sigma / 20.0 + sigma * sigma * sigma / 72.0;
-    } else {
-      const double e = std::exp(sigma);
+  double C = 0.0;
+  if (theta2 + sigma * sigma < 1.0) {
+    double re = 1.0;          // Re z^n
+    double im = 0.0;          // Im z^n / theta
+    double re_deficit = 0.0;  // (sigma^n - Re z^n) / theta^2
+    double sigma_n = 1.0;     // sigma^n
+    double inv_factorial = 1.0;
+    // |z|^n / (n+1)! < 1e-19 by n = 20.
+    for (int n = 0; n <= 20; ++n) {
+      inv_factorial /= (n + 1);  // 1 / (n+1)!
+      C += sigma_n * inv_factorial;
+      A += im * inv_factorial;
+      B += re_deficit * inv_factorial;
+      const double re_next = sigma * re - theta2 * im;
+      const double im_next = sigma * im + re;
+      re_deficit = sigma * re_deficit + im;
+      re = re_next;
+      im = im_next;
+      sigma_n *= sigma;
+    }
+  } else {
+    // Here |z| >= 1, so the closed forms are accurate. Below 1e-6 rad, |sigma| ~ 1 and the
+    // theta -> 0 limits err by O(theta^2) < 1e-12, further damped by the [phi]x factors.
+    const double e = std::exp(sigma);
+    // sigma may be 0 here when theta >= 1.
+    C = std::abs(sigma) < 1e-8 ? 1.0 + 0.5 * sigma : std::expm1(sigma) / sigma;
+    if (theta < 1e-6) {
       const double s2 = sigma * sigma;
       A = (e * (sigma - 1.0) + 1.0) / s2;
       B = (e * (s2 - 2.0 * sigma + 2.0) - 2.0) / (2.0 * s2 * sigma);
+    } else {
+      const double s = std::sin(theta);
+      const double c = std::cos(theta);
+      const double d = sigma * sigma + theta2;
+      const double int_sin = (e * (sigma * s - theta * c) + theta) / d;
+      const double int_cos = (e * (sigma * c + theta * s) - sigma) / d;
+      A = int_sin / theta;
+      B = (C - int_cos) / theta2;
     }
-  } else {
-    const double e = std::exp(sigma);
-    const double s = std::sin(theta);
-    const double c = std::cos(theta);
-    const double d = sigma * sigma + theta2;
-    const double int_sin = (e * (sigma * s - theta * c) + theta) / d;
-    const double int_cos = (e * (sigma * c + theta * s) - sigma) / d;
-    A = int_sin / theta;
-    B = (C - int_cos) / theta2;
   }
   const Eigen::Matrix3d P = SO3d::Hat(phi);
   return C * Eigen::Matrix3d::Identity() + A * P + B * P * P;

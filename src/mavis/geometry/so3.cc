@@ -60,7 +60,9 @@ Eigen::Matrix3d SO3d::LeftJacobian(const Tangent& omega) {
   const Eigen::Matrix3d W = Hat(omega);
   if (theta < kSmallAngle) return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
   const double theta2 = theta * theta;
-  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(theta)) / theta2 * W +
+  // 1 - cos(theta) = 2 sin^2(theta / 2): 1 - cos cancels and would lose ~1e-11 at 1e-5 rad.
+  const double s_half = std::sin(0.5 * theta);
+  return Eigen::Matrix3d::Identity() + 2.0 * s_half * s_half / theta2 * W +
          (theta - std::sin(theta)) / (theta2 * theta) * W * W;
 }
 
@@ -69,8 +71,10 @@ Eigen::Matrix3d SO3d::LeftJacobianInverse(const Tangent& omega) {
   const Eigen::Matrix3d W = Hat(omega);
   if (theta < kSmallAngle) return Eigen::Matrix3d::Identity() - 0.5 * W + W * W / 12.0;
   const double theta2 = theta * theta;
-  const double c =
-      1.0 / theta2 - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta));
+  // (1 + cos) / sin = cot(theta / 2); the half-angle form keeps its precision near pi, where
+  // 1 + cos(theta) cancels.
+  const double half = 0.5 * theta;
+  const double c = 1.0 / theta2 - std::cos(half) / (2.0 * theta * std::sin(half));
   return Eigen::Matrix3d::Identity() - 0.5 * W + c * W * W;
 }
 

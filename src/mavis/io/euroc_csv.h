@@ -1,0 +1,61 @@
+#pragma once
+
+// Readers of the data.csv files of the EuRoC/ASL layout, one per stream kind:
+//   cam*/data.csv                         timestamp [ns], filename
+//   imu*/data.csv                         timestamp [ns], w_RS_S (3, rad/s), a_RS_S (3, m/s^2)
+//   leica*/data.csv                       timestamp [ns], p_RS_R (3, m)
+//   state_groundtruth_estimate*/data.csv  timestamp [ns], p_RS_R (3), q_RS (w x y z),
+//                                         v_RS_R (3), b_w_RS_S (3), b_a_RS_S (3)
+// Lines starting with '#' (the header) and blank lines are skipped. Every value is parsed
+// strictly (FieldReader: no NaN, no trailing junk, exact field counts) and stamps must be
+// strictly increasing. Errors read "data.csv:LINE: what is wrong".
+//
+// The plain forms throw InputError on the first problem. The IssueLog forms report problems to
+// the log; in collecting mode a bad row is reported and skipped and reading goes on.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mavis/base/timestamp.h"
+#include "mavis/io/dataset_issue.h"
+#include "mavis/sensors/measurement.h"
+
+namespace mavis::io {
+
+// One row of a camera data.csv: the image is `filename` in the data/ folder beside the csv.
+struct EurocImageRow {
+  Timestamp t_ns = 0;
+  std::string filename;
+};
+
+// A position fix of a tracked point (EuRoC leica0: the prism), in the tracker's world frame.
+struct PositionSample {
+  Timestamp t_ns = 0;
+  Eigen::Vector3d p_world_sensor = Eigen::Vector3d::Zero();  // m
+};
+
+std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv);
+std::vector<EurocImageRow> ReadEurocImageCsv(const std::filesystem::path& csv);
+std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& csv);
+// Also reads OpenVINS' ground-truth csv, which uses the same columns.
+std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::path& csv);
+
+// `lines`, when given, receives the 1-based line number of every returned row.
+std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv, IssueLog& log,
+                                       std::vector<std::int64_t>* lines = nullptr);
+std::vector<EurocImageRow> ReadEurocImageCsv(const std::filesystem::path& csv, IssueLog& log,
+                                             std::vector<std::int64_t>* lines = nullptr);
+std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& csv, IssueLog& log,
+                                                 std::vector<std::int64_t>* lines = nullptr);
+std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::path& csv,
+                                                       IssueLog& log,
+                                                       std::vector<std::int64_t>* lines = nullptr);
+
+// Reads a whole (text) file; throws InputError(path, 0, ...) when it cannot be opened or read.
+std::string ReadEurocTextFile(const std::filesystem::path& path);
+
+}  // namespace mavis::io

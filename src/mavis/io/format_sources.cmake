@@ -1,0 +1,13 @@
+# Sources of the TUM, KITTI, Kalibr YAML, PLY and trajectory-file formats (owner: formats).
+set(MAVIS_IO_FORMAT_SRCS
+  internal/ply_header.cc
+  internal/rotation_checks.cc
+  internal/text_file.cc
+  kalibr_yaml.cc
+  kitti_odometry.cc
+  ply.cc
+  ply_writer.cc
+  point_cloud.cc
+  triangle_mesh.cc
+  trajectory_file.cc
+  tum_trajectory.cc)

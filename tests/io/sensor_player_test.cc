@@ -1,0 +1,159 @@
+#include "mavis/io/sensor_player.h"
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <variant>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "euroc_test_data.h"
+#include "mavis/base/errors.h"
+#include "test_support.h"
+
+namespace mavis::io {
+namespace {
+
+namespace fs = std::filesystem;
+using ::mavis::testing::SharedDataDir;
+using ::mavis::testing::TestTempDir;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+// 'i' IMU, 'g' ground truth, '0'/'1' camera index.
+char Code(const Measurement& m) {
+  if (std::holds_alternative<ImuSample>(m)) return 'i';
+  if (std::holds_alternative<GroundTruthSample>(m)) return 'g';
+  if (const auto* f = std::get_if<ImageFrame>(&m)) return static_cast<char>('0' + f->camera_index);
+  return '?';
+}
+
+std::vector<Measurement> PlayAll(SensorPlayer& player) {
+  std::vector<Measurement> out;
+  while (auto m = player.Next()) out.push_back(std::move(*m));
+  return out;
+}
+
+std::shared_ptr<const EurocDataset> Small(const std::string& name,
+                                          const testing::SmallEurocSpec& spec = {}) {
+  return std::make_shared<const EurocDataset>(
+      ReadEurocDataset(testing::WriteSmallEuroc(TestTempDir() / name, spec)));
+}
+
+TEST(SensorPlayer, MergesAllStreamsInTimeOrderWithImuFirstAtTies) {
+  const auto dataset = Small("order");
+  SensorPlayer player(dataset);
+  EXPECT_EQ(player.first_ns(), testing::kT0);
+  EXPECT_EQ(player.num_remaining(), 10u + 10u + 100u + 50u);
+  const std::vector<Measurement> all = PlayAll(player);
+  ASSERT_EQ(all.size(), 170u);
+  EXPECT_EQ(player.num_emitted(), 170u);
+  EXPECT_EQ(player.num_remaining(), 0u);
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    ASSERT_LE(TimestampOf(all[i - 1]), TimestampOf(all[i])) << i;
+  }
+  // t0: IMU, cam0, cam1 share the stamp; ground truth starts 1 ms later.
+  std::string head;
+  for (int i = 0; i < 5; ++i) head += Code(all[i]);
+  EXPECT_EQ(head, "i01gi");
+  // Every frame comes with its image (filled with 10 * camera + frame).
+  int frames = 0;
+  for (const Measurement& m : all) {
+    if (const auto* f = std::get_if<ImageFrame>(&m)) {
+      const int k = static_cast<int>((f->t_ns - testing::kT0) / testing::kCameraPeriodNs);
+      ASSERT_FALSE(f->image.empty());
+      EXPECT_EQ(f->image.at<std::uint8_t>(0, 0), 10 * f->camera_index + k);
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 20);
+  EXPECT_FALSE(player.Next().has_value());
+}
+
+TEST(SensorPlayer, StartOffsetAndStopWindow) {
+  const auto dataset = Small("window");
+  // [t0 + 0.1 s, t0 + 0.2 s): IMU 20, frames 2 per camera, ground truth 20 (t0 + 1 ms + 5k ms).
+  SensorPlayer player(dataset, {.start_offset_s = 0.1, .stop_offset_s = 0.2});
+  EXPECT_EQ(player.start_ns(), testing::kT0 + 100'000'000);
+  EXPECT_EQ(player.stop_ns(), testing::kT0 + 200'000'000);
+  EXPECT_EQ(player.PeekTimestamp(), testing::kT0 + 100'000'000);
+  const auto all = PlayAll(player);
+  std::map<char, int> counts;
+  for (const auto& m : all) {
+    ++counts[Code(m)];
+    EXPECT_GE(TimestampOf(m), player.start_ns());
+    EXPECT_LT(TimestampOf(m), player.stop_ns());
+  }
+  EXPECT_EQ(counts['i'], 20);
+  EXPECT_EQ(counts['g'], 20);
+  EXPECT_EQ(counts['0'], 2);
+  EXPECT_EQ(counts['1'], 2);
+  EXPECT_EQ(Code(all.front()), 'i');
+}
+
+TEST(SensorPlayer, AbsoluteStartAndStop) {
+  const auto dataset = Small("absolute");
+  const Timestamp start = testing::kT0 + 3 * testing::kCameraPeriodNs;
+  SensorPlayer player(dataset, {.start_ns = start, .stop_ns = start + 1});
+  const auto all = PlayAll(player);
+  ASSERT_EQ(all.size(), 3u);  // IMU, cam0, cam1 at exactly `start`
+  EXPECT_EQ(Code(all[0]), 'i');
+  EXPECT_EQ(Code(all[1]), '0');
+  EXPECT_EQ(Code(all[2]), '1');
+}
+
+TEST(SensorPlayer, SkipsStreamsAndCanLeaveImagesUnread) {
+  const auto dataset = Small("skip");
+  SensorPlayer player(
+      dataset, {.skip_streams = {"cam0", "state_groundtruth_estimate0"}, .load_images = false});
+  std::map<char, int> counts;
+  for (const auto& m : PlayAll(player)) {
+    ++counts[Code(m)];
+    if (const auto* f = std::get_if<ImageFrame>(&m)) EXPECT_TRUE(f->image.empty());
+  }
+  EXPECT_EQ(counts.size(), 2u);
+  EXPECT_EQ(counts['i'], 100);
+  EXPECT_EQ(counts['1'], 10);
+  EXPECT_THAT([&] { SensorPlayer bad(dataset, {.skip_streams = {"cam7"}}); },
+              ThrowsMessage<InvalidOptions>(HasSubstr("no stream 'cam7'")));
+}
+
+TEST(SensorPlayer, ReadsImagesOnlyWhenEmitted) {
+  const auto dataset = Small("lazy");
+  // Break the last cam0 image: everything before it plays, then its read names the file.
+  testing::WriteText(dataset->cameras[0].frames.back().image_path, "broken");
+  SensorPlayer player(dataset, {.skip_streams = {"imu0", "state_groundtruth_estimate0"}});
+  for (int i = 0; i < 18; ++i) ASSERT_TRUE(player.Next().has_value());
+  EXPECT_THAT([&] { player.Next(); },
+              ThrowsMessage<InputError>(HasSubstr("cam0/data.csv:11: image")));
+}
+
+TEST(SensorPlayer, RejectsBadOptions) {
+  const auto dataset = Small("options");
+  EXPECT_THROW(SensorPlayer(dataset, {.start_offset_s = -1.0}), InvalidOptions);
+  EXPECT_THROW(SensorPlayer(dataset, {.start_offset_s = 2.0, .stop_offset_s = 1.0}),
+               InvalidOptions);
+  EXPECT_THROW(SensorPlayer(dataset, {.start_ns = 10, .stop_ns = 10}), InvalidOptions);
+}
+
+TEST(SensorPlayer, PlaysTheSharedSample) {
+  const fs::path dir = SharedDataDir() / "euroc_v1_01_micro";
+  if (!fs::exists(dir / "mav0")) GTEST_SKIP() << "no EuRoC sample at " << dir;
+  const auto dataset = std::make_shared<const EurocDataset>(ReadEurocDataset(dir));
+  SensorPlayer player(dataset, {.stop_offset_s = 1.0, .load_images = false});
+  std::map<char, int> counts;
+  Timestamp last = 0;
+  for (const auto& m : PlayAll(player)) {
+    ++counts[Code(m)];
+    EXPECT_GE(TimestampOf(m), last);
+    last = TimestampOf(m);
+  }
+  // Real stamps jitter by ~100 ns around the nominal 5 ms / 50 ms grid.
+  EXPECT_NEAR(counts['i'], 200, 1);
+  EXPECT_NEAR(counts['0'], 20, 1);
+  EXPECT_EQ(counts['0'], counts['1']);
+}
+
+}  // namespace
+}  // namespace mavis::io
