@@ -4,6 +4,7 @@ add_executable(mavis
   commands/dataset_command.cc
   commands/eval_command.cc
   commands/demo_command.cc
+  commands/calib_command.cc
   commands/bench_command.cc)
 target_include_directories(mavis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mavis PRIVATE mavis::io mavis::eval CLI11::CLI11 nlohmann_json::nlohmann_json)

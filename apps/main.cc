@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 
   mavis::apps::RegisterDemoCommand(app);  // one line per subcommand, in --help order
   mavis::apps::RegisterDatasetCommand(app);
+  mavis::apps::RegisterCalibCommand(app);
   mavis::apps::RegisterEvalCommand(app);
   mavis::apps::RegisterBenchCommand(app);
 

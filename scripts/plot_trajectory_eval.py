@@ -54,14 +54,15 @@ def main():
 
     fig, (ax_top, ax_err) = plt.subplots(
         1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [1.0, 1.3]})
-    ax_top.plot(p_ref[:, 0], p_ref[:, 1], color="0.35", lw=1.6, label="reference")
+    # The reference is drawn thin on top so that the estimate's offset from it stays visible.
+    ax_top.plot(p_ref[:, 0], p_ref[:, 1], color="black", lw=0.6, label="reference", zorder=4)
     if args.metric.upper() == "ATE" and len(e_trans) == len(p_est):
-        points = ax_top.scatter(p_est[:, 0], p_est[:, 1], c=e_trans, s=3, cmap="viridis",
-                                label="estimate (aligned)", zorder=3)
+        points = ax_top.scatter(p_est[:, 0], p_est[:, 1], c=e_trans, s=5, cmap="viridis",
+                                linewidths=0, label="estimate (aligned)", zorder=3)
         fig.colorbar(points, ax=ax_top, fraction=0.046, pad=0.02, label="error (m)")
     else:
-        ax_top.plot(p_est[:, 0], p_est[:, 1], color="tab:blue", lw=1.0,
-                    label="estimate (aligned)")
+        ax_top.plot(p_est[:, 0], p_est[:, 1], color="tab:blue", lw=1.6,
+                    label="estimate (aligned)", zorder=3)
     ax_top.set_aspect("equal", adjustable="datalim")
     ax_top.set_xlabel("x (m)")
     ax_top.set_ylabel("y (m)")

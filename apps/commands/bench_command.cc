@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "commands/commands.h"
 #include "mavis/base/errors.h"
@@ -57,9 +57,10 @@ void RunBench(const BenchArgs& args) {
   }
   std::sort(programs.begin(), programs.end());
   if (programs.empty()) {
-    throw UserError(fmt::format("no bench_* programs matching '{}' beside {} (build with "
-                                "-DMAVIS_BUILD_BENCHMARKS=ON)",
-                                args.filter, ExecutableDir().string()));
+    throw UserError(
+        fmt::format("no bench_* programs matching '{}' beside {} (build with "
+                    "-DMAVIS_BUILD_BENCHMARKS=ON)",
+                    args.filter, ExecutableDir().string()));
   }
   std::filesystem::create_directories(args.out);
   nlohmann::json table = nlohmann::json::array();

@@ -10,6 +10,7 @@ namespace mavis::apps {
 void RegisterDatasetCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
+void RegisterCalibCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
 
 }  // namespace mavis::apps

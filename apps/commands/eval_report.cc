@@ -179,7 +179,7 @@ Trajectory ReadTrajectoryForEval(const TrajectoryInput& input) {
     const bool may_be_tum =
         input.format == io::TrajectoryFormat::kAuto || input.format == io::TrajectoryFormat::kTum;
     if (!may_be_tum || e.message().find("repeat of the previous") == std::string::npos) throw;
-    spdlog::warn("{}; keeping the first pose of each repeated stamp (evo keeps both)", e.what());
+    spdlog::info("{}; keeping the first pose of each repeated stamp (evo keeps both)", e.what());
     return io::ReadTumTrajectory(input.path, {.drop_duplicate_stamps = true});
   }
 }

@@ -44,14 +44,17 @@ def project_to_rotation(m):
     return u @ vt
 
 
+KEEP_DUPLICATE_STAMPS = False
+
+
 def read_tum(path):
     stamps, poses = [], []
     for line in data_lines(path):
         v = [float(s) for s in line.split()]
         if len(v) != 8:
             raise ValueError(f"{path}: expected 8 columns, got {len(v)}")
-        if stamps and v[0] == stamps[-1]:
-            # A repeated stamp: mavis keeps the first pose (evo would keep both).
+        if stamps and v[0] == stamps[-1] and not KEEP_DUPLICATE_STAMPS:
+            # A repeated stamp: mavis keeps the first pose (evo keeps both).
             continue
         pose = np.eye(4)
         pose[:3, :3] = quat_to_matrix(v[7], v[4], v[5], v[6])
@@ -238,7 +241,11 @@ def main():
     ap.add_argument("--rpe-delta", type=float, default=1.0)
     ap.add_argument("--rpe-unit", default="frames", choices=["frames", "m"])
     ap.add_argument("--rpe-align", default="none")
+    ap.add_argument("--keep-duplicate-stamps", action="store_true",
+                    help="keep every pose of a repeated TUM stamp, as evo does")
     a = ap.parse_args()
+    global KEEP_DUPLICATE_STAMPS
+    KEEP_DUPLICATE_STAMPS = a.keep_duplicate_stamps
 
     t_ref, ref = read(a.ref, a.ref_format, a.kitti_times)
     t_est, est = read(a.est, a.est_format, a.kitti_times)

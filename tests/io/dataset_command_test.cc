@@ -20,7 +20,7 @@ using ::mavis::testing::TestTempDir;
 using ::testing::HasSubstr;
 
 // Runs `mavis <args>` as main.cc does (without its error mapping) and returns stdout.
-std::string Run(const std::vector<std::string>& args) {
+std::string RunMavis(const std::vector<std::string>& args) {
   CLI::App app{"mavis"};
   app.require_subcommand(1);
   RegisterDatasetCommand(app);
@@ -37,7 +37,7 @@ std::string Run(const std::vector<std::string>& args) {
 
 TEST(DatasetCommand, InfoPrintsTheDescription) {
   const fs::path dir = io::testing::WriteSmallEuroc(TestTempDir() / "info");
-  const std::string out = Run({"dataset", "info", dir.string()});
+  const std::string out = RunMavis({"dataset", "info", dir.string()});
   EXPECT_THAT(out, HasSubstr("EuRoC dataset"));
   EXPECT_THAT(out, HasSubstr("cam0"));
   EXPECT_THAT(out, HasSubstr("imu0"));
@@ -46,7 +46,7 @@ TEST(DatasetCommand, InfoPrintsTheDescription) {
 
 TEST(DatasetCommand, CheckPassesAGoodDataset) {
   const fs::path dir = io::testing::WriteSmallEuroc(TestTempDir() / "good");
-  const std::string out = Run({"dataset", "check", dir.string()});
+  const std::string out = RunMavis({"dataset", "check", dir.string()});
   EXPECT_THAT(out, HasSubstr(": usable: 0 errors, 0 warnings"));
 }
 
@@ -63,14 +63,14 @@ TEST(DatasetCommand, CheckFailsABadDatasetWithAUserError) {
 }
 
 TEST(DatasetCommand, CheckOfAMissingFolderIsAUserError) {
-  EXPECT_THROW(Run({"dataset", "check", (TestTempDir() / "absent").string()}), UserError);
-  EXPECT_THROW(Run({"dataset", "info", (TestTempDir() / "absent").string()}), UserError);
+  EXPECT_THROW(RunMavis({"dataset", "check", (TestTempDir() / "absent").string()}), UserError);
+  EXPECT_THROW(RunMavis({"dataset", "info", (TestTempDir() / "absent").string()}), UserError);
 }
 
 TEST(DatasetCommand, CheckOfTheSharedSampleListsTheMissingImages) {
   const fs::path dir = SharedDataDir() / "euroc_v1_01_micro";
   if (!fs::exists(dir / "mav0")) GTEST_SKIP() << "no EuRoC sample at " << dir;
-  const std::string out = Run({"dataset", "check", "--quick", dir.string()});
+  const std::string out = RunMavis({"dataset", "check", "--quick", dir.string()});
   EXPECT_THAT(out, HasSubstr("cam1/data.csv:100: image data/1403715278162142976.png does not "
                              "exist; row dropped [warning]"));
   EXPECT_THAT(out, HasSubstr("usable: 0 errors, 5 warnings"));

@@ -27,7 +27,8 @@ std::vector<std::string> Lines(const EurocCheckReport& report) {
 TEST(CheckEurocDataset, SharedSampleIsUsableWithItsKnownWarnings) {
   const fs::path dir = SharedDataDir() / "euroc_v1_01_micro";
   if (!fs::exists(dir / "mav0")) GTEST_SKIP() << "no EuRoC sample at " << dir;
-  const EurocCheckReport report = CheckEurocDataset(dir);
+  // Decoding all 190 images takes a second; the synthetic tests cover decoding.
+  const EurocCheckReport report = CheckEurocDataset(dir, {.decode_images = false});
   EXPECT_TRUE(report.usable()) << ::testing::PrintToString(Lines(report));
   EXPECT_EQ(report.num_errors, 0);
   // 4 missing cam1 images (data.csv lines 97..100) and the ground truth without data.csv.
@@ -72,9 +73,9 @@ TEST(CheckEurocDataset, ListsEveryProblemWithoutStopping) {
   const auto lines = Lines(report);
   EXPECT_FALSE(report.usable());
   EXPECT_EQ(report.num_errors, 5) << ::testing::PrintToString(lines);
-  // The missing image and 4 gaps: 21 periods in imu0, and 2 periods where the reader drops a
-  // row (the NaN, the duplicate, the missing image).
-  EXPECT_EQ(report.num_warnings, 5) << ::testing::PrintToString(lines);
+  // The missing image; 4 gaps: 21 periods in imu0, and 2 periods where the reader drops a row
+  // (the NaN, the duplicate, the missing image); imu0's rate, 22 % low.
+  EXPECT_EQ(report.num_warnings, 6) << ::testing::PrintToString(lines);
   using ::testing::Contains;
   EXPECT_THAT(lines, Contains(HasSubstr("cam0/sensor.yaml:18: cannot make a camera")));
   EXPECT_THAT(lines, Contains(HasSubstr("cam1/data.csv:3: image data/")));  // missing: warning
@@ -86,11 +87,13 @@ TEST(CheckEurocDataset, ListsEveryProblemWithoutStopping) {
                                     HasSubstr("21.0 periods"))));
   EXPECT_THAT(lines, Contains(HasSubstr("imu0/data.csv:6: gap of 0.0100 s")));
   EXPECT_THAT(lines, Contains(HasSubstr("cam1/data.csv:4: gap of 0.1000 s")));
+  EXPECT_THAT(lines, Contains(HasSubstr("imu0/data.csv: imu0: measured rate 155.556 Hz")));
   EXPECT_THAT(lines, Contains(HasSubstr("state_groundtruth_estimate0/sensor.yaml:6: T_BS")));
-  EXPECT_EQ(report.Summary(), "not usable: 5 errors, 5 warnings");
+  EXPECT_EQ(report.Summary(), "not usable: 5 errors, 6 warnings");
   for (const auto& issue : report.issues) {
     EXPECT_EQ(issue.severity == IssueSeverity::kWarning,
               issue.message.find("gap") != std::string::npos ||
+                  issue.message.find("measured rate") != std::string::npos ||
                   issue.message.find("does not exist") != std::string::npos)
         << issue.ToString();
   }

@@ -3,7 +3,7 @@
 // checker must never throw. Anything else (a crash, std::logic_error, a yaml-cpp or OpenCV
 // exception leaking out) fails the test and prints the input.
 
-#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -68,16 +68,18 @@ std::string Mutate(std::string text, Rng& rng) {
   return text;
 }
 
-// Runs read() on mutated copies of `valid` written to `path`; returns how many succeeded.
-int Fuzz(const fs::path& path, const std::string& valid, int iterations, std::uint64_t seed,
-         const std::function<void()>& read) {
+// Process CPU time: the machine may be shared, and the budget is about this code's work.
+double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+// Runs read(text) on mutated copies of `valid`; returns how many succeeded.
+int Fuzz(const std::string& valid, int iterations, std::uint64_t seed,
+         const std::function<void(const std::string&)>& read) {
   Rng rng(seed);
   int num_ok = 0;
   for (int i = 0; i < iterations; ++i) {
     const std::string text = Mutate(valid, rng);
-    testing::WriteText(path, text);
     try {
-      read();
+      read(text);
       ++num_ok;
     } catch (const InputError&) {
     } catch (const std::exception& e) {
@@ -89,33 +91,62 @@ int Fuzz(const fs::path& path, const std::string& valid, int iterations, std::ui
   return num_ok;
 }
 
-TEST(EurocFuzz, CsvReadersSucceedOrThrowInputError) {
-  const fs::path dir = TestTempDir();
-  const fs::path csv = dir / "data.csv";
-  const int imu_ok = Fuzz(csv, testing::ImuCsvText(30), 400, 1, [&] { ReadEurocImuCsv(csv); });
-  const int cam_ok = Fuzz(csv, testing::CameraCsvText(30), 300, 2, [&] { ReadEurocImageCsv(csv); });
-  const int gt_ok =
-      Fuzz(csv, testing::GroundTruthCsvText(20), 300, 3, [&] { ReadEurocGroundTruthCsv(csv); });
+TEST(EurocFuzz, CsvParsersSucceedOrThrowInputError) {
+  const double cpu0 = CpuSeconds();
+  const fs::path csv = "imu0/data.csv";
+  IssueLog log;
+  const int imu_ok = Fuzz(testing::ImuCsvText(30), 1000, 1,
+                          [&](const std::string& t) { ParseEurocImuCsv(t, csv, log); });
+  const int cam_ok = Fuzz(testing::CameraCsvText(30), 600, 2,
+                          [&](const std::string& t) { ParseEurocImageCsv(t, csv, log); });
+  const int gt_ok = Fuzz(testing::GroundTruthCsvText(20), 600, 3,
+                         [&](const std::string& t) { ParseEurocGroundTruthCsv(t, csv, log); });
+  const int leica_ok = Fuzz("#t,x,y,z\n1,2,3,4\n5,6,7,8\n9,1.5e-3,-2,0\n", 300, 4,
+                            [&](const std::string& t) { ParseEurocPositionCsv(t, csv, log); });
   // The mutations must exercise both outcomes, or the test proves nothing.
-  EXPECT_GT(imu_ok, 10);
-  EXPECT_LT(imu_ok, 390);
-  EXPECT_GT(cam_ok, 10);
-  EXPECT_GT(gt_ok, 5);
+  EXPECT_GT(imu_ok, 20);
+  EXPECT_LT(imu_ok, 900);
+  EXPECT_GT(cam_ok, 20);
+  EXPECT_GT(gt_ok, 10);
+  EXPECT_GT(leica_ok, 10);
+  // Collecting mode must not throw at all.
+  IssueLog collect(IssueLog::Mode::kCollect);
+  Fuzz(testing::ImuCsvText(30), 300, 5, [&](const std::string& t) {
+    try {
+      ParseEurocImuCsv(t, csv, collect);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "collecting mode threw: " << e.what();
+    }
+  });
+  EXPECT_LT(CpuSeconds() - cpu0, 0.6);
 }
 
-TEST(EurocFuzz, YamlReaderSucceedsOrThrowsInputError) {
-  const fs::path yaml = TestTempDir() / "sensor.yaml";
-  const int cam_ok =
-      Fuzz(yaml, testing::CameraYamlText(), 400, 4, [&] { ReadEurocSensorYaml(yaml, "cam0"); });
-  const int imu_ok =
-      Fuzz(yaml, testing::ImuYamlText(), 300, 5, [&] { ReadEurocSensorYaml(yaml, "imu0"); });
-  EXPECT_GT(cam_ok, 10);
-  EXPECT_LT(cam_ok, 390);
-  EXPECT_GT(imu_ok, 10);
+TEST(EurocFuzz, YamlParserSucceedsOrThrowsInputError) {
+  const double cpu0 = CpuSeconds();
+  const fs::path yaml = "cam0/sensor.yaml";
+  IssueLog log;
+  const int cam_ok = Fuzz(testing::CameraYamlText(), 600, 6, [&](const std::string& t) {
+    ParseEurocSensorYaml(t, yaml, "cam0", log);
+  });
+  const int imu_ok = Fuzz(testing::ImuYamlText(), 400, 7, [&](const std::string& t) {
+    ParseEurocSensorYaml(t, yaml, "imu0", log);
+  });
+  EXPECT_GT(cam_ok, 20);
+  EXPECT_LT(cam_ok, 590);
+  EXPECT_GT(imu_ok, 20);
+  IssueLog collect(IssueLog::Mode::kCollect);
+  Fuzz(testing::CameraYamlText(), 300, 8, [&](const std::string& t) {
+    try {
+      ParseEurocSensorYaml(t, yaml, "cam0", collect);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "collecting mode threw: " << e.what();
+    }
+  });
+  EXPECT_LT(CpuSeconds() - cpu0, 0.6);
 }
 
 TEST(EurocFuzz, DatasetReaderAndCheckerSurviveMutatedFiles) {
-  const auto begin = std::chrono::steady_clock::now();
+  const double cpu0 = CpuSeconds();
   // The reader logs each tolerated problem; hundreds of them here would only be noise.
   const auto level = spdlog::get_level();
   spdlog::set_level(spdlog::level::err);
@@ -133,8 +164,10 @@ TEST(EurocFuzz, DatasetReaderAndCheckerSurviveMutatedFiles) {
                             {mav0 / "state_groundtruth_estimate0/data.csv",
                              testing::GroundTruthCsvText(50, testing::kT0 + 1'000'000)}};
   std::uint64_t seed = 100;
+  int num_ok = 0;
   for (const Target& target : targets) {
-    Fuzz(target.path, target.valid, 40, seed++, [&] {
+    num_ok += Fuzz(target.valid, 25, seed++, [&](const std::string& text) {
+      testing::WriteText(target.path, text);
       try {
         CheckEurocDataset(dir);
       } catch (const std::exception& e) {
@@ -145,9 +178,9 @@ TEST(EurocFuzz, DatasetReaderAndCheckerSurviveMutatedFiles) {
     testing::WriteText(target.path, target.valid);
   }
   spdlog::set_level(level);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  EXPECT_LT(seconds, 2.0);
+  EXPECT_GT(num_ok, 5);
+  EXPECT_LT(num_ok, 120);
+  EXPECT_LT(CpuSeconds() - cpu0, 0.8);
 }
 
 }  // namespace

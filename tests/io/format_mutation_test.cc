@@ -11,6 +11,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
 
 #include "mavis/base/errors.h"
 #include "mavis/base/rng.h"
@@ -148,6 +149,9 @@ std::vector<Case> MakeCases() {
 }
 
 TEST(FormatMutation, ReadersSucceedOrThrowInputError) {
+  // Thousands of mutated files would log thousands of warnings (made-up KITTI stamps, ...).
+  const spdlog::level::level_enum log_level = spdlog::get_level();
+  spdlog::set_level(spdlog::level::err);
   const auto path = TestTempDir() / "mutated";
   for (const Case& c : MakeCases()) {
     ASSERT_NO_THROW(c.read([&] {
@@ -176,6 +180,7 @@ TEST(FormatMutation, ReadersSucceedOrThrowInputError) {
     EXPECT_GT(num_ok, 0) << c.name;
     EXPECT_GT(num_rejected, 100) << c.name;
   }
+  spdlog::set_level(log_level);
 }
 
 }  // namespace

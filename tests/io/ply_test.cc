@@ -45,7 +45,11 @@ PointCloud RandomCloud(Rng& rng, int n, bool normals, bool colors) {
   return cloud;
 }
 
-Eigen::Vector3d AsFloat(const Eigen::Vector3d& v) { return v.cast<float>().cast<double>(); }
+// Component by component: Eigen 3.4's v.cast<float>().cast<double>() compiled by GCC 12 at -O2
+// sometimes skips the float rounding of an element.
+Eigen::Vector3d AsFloat(const Eigen::Vector3d& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+}
 
 void ExpectCloudEqualsFloatCast(const PointCloud& read, const PointCloud& written) {
   ASSERT_EQ(read.size(), written.size());
@@ -224,14 +228,18 @@ TEST(Ply, HeaderErrorsNameTheLine) {
   EXPECT_THAT([&] { ReadPlyPointCloud(color); },
               ThrowsMessage<InputError>(
                   HasSubstr("color.ply:7: vertex property 'red' is float; colours must be uchar")));
-  const auto huge_count =
-      WriteTestFile("huge.ply",
-                    "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty "
-                    "float x\nproperty float y\nproperty float z\nend_header\n123456789012");
-  EXPECT_THAT(
-      [&] { ReadPlyPointCloud(huge_count); },
-      ThrowsMessage<InputError>(HasSubstr("huge.ply:3: element 'vertex' declares 4000000000 rows, "
-                                          "but the data after the header can hold at most 1")));
+  const std::string binary_header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  const std::string huge_header = fmt::format(fmt::runtime(binary_header), 2000000000);
+  const auto huge = WriteTestFile("huge.ply", huge_header + "123456789012");
+  EXPECT_THAT([&] { ReadPlyPointCloud(huge); },
+              ThrowsMessage<InputError>(HasSubstr(fmt::format(
+                  "huge.ply: byte {}, vertex 1: the file ends", huge_header.size() + 12))));
+  const auto too_many =
+      WriteTestFile("many.ply", fmt::format(fmt::runtime(binary_header), 4000000000));
+  EXPECT_THAT([&] { ReadPlyPointCloud(too_many); },
+              ThrowsMessage<InputError>(HasSubstr("many.ply:3: 4000000000 vertices are too many")));
   EXPECT_THROW(
       ReadPlyMesh(WriteTestFile("cloud.ply",
                                 "ply\nformat ascii 1.0\nelement vertex 1\nproperty float "

@@ -110,7 +110,9 @@ TEST(SensorPlayer, SkipsStreamsAndCanLeaveImagesUnread) {
   std::map<char, int> counts;
   for (const auto& m : PlayAll(player)) {
     ++counts[Code(m)];
-    if (const auto* f = std::get_if<ImageFrame>(&m)) EXPECT_TRUE(f->image.empty());
+    if (const auto* f = std::get_if<ImageFrame>(&m)) {
+      EXPECT_TRUE(f->image.empty());
+    }
   }
   EXPECT_EQ(counts.size(), 2u);
   EXPECT_EQ(counts['i'], 100);

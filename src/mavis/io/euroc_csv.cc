@@ -19,9 +19,9 @@ namespace {
 // strictly. A row that fails (FieldReader or parse throw InputError) goes to the log; in
 // collecting mode it is skipped and the next stamp is compared with the last good one.
 template <typename Row, typename Parse>
-std::vector<Row> ReadRows(const std::filesystem::path& csv, std::size_t num_fields,
-                          const Parse& parse, IssueLog& log, std::vector<std::int64_t>* lines) {
-  const std::string text = ReadEurocTextFile(csv);
+std::vector<Row> ParseRows(std::string_view text, const std::filesystem::path& csv,
+                           std::size_t num_fields, const Parse& parse, IssueLog& log,
+                           std::vector<std::int64_t>* lines) {
   std::vector<Row> rows;
   if (lines != nullptr) lines->clear();
   rows.reserve(text.size() / 64);
@@ -30,9 +30,9 @@ std::vector<Row> ReadRows(const std::filesystem::path& csv, std::size_t num_fiel
   std::size_t pos = 0;
   for (std::int64_t line_no = 1; pos < text.size(); ++line_no) {
     std::size_t end = text.find('\n', pos);
-    const bool unterminated = end == std::string::npos;
+    const bool unterminated = end == std::string_view::npos;
     if (unterminated) end = text.size();
-    const std::string_view line(text.data() + pos, end - pos);
+    const std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     if (IsCommentOrBlank(line)) continue;
     if (unterminated) {
@@ -114,25 +114,49 @@ std::string ReadEurocTextFile(const std::filesystem::path& path) {
   return std::move(buffer).str();
 }
 
+std::vector<ImuSample> ParseEurocImuCsv(std::string_view text, const std::filesystem::path& csv,
+                                        IssueLog& log, std::vector<std::int64_t>* lines) {
+  return ParseRows<ImuSample>(text, csv, 7, ParseImu, log, lines);
+}
+
 std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv, IssueLog& log,
                                        std::vector<std::int64_t>* lines) {
-  return ReadRows<ImuSample>(csv, 7, ParseImu, log, lines);
+  return ParseEurocImuCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
+std::vector<EurocImageRow> ParseEurocImageCsv(std::string_view text,
+                                              const std::filesystem::path& csv, IssueLog& log,
+                                              std::vector<std::int64_t>* lines) {
+  return ParseRows<EurocImageRow>(text, csv, 2, ParseImage, log, lines);
 }
 
 std::vector<EurocImageRow> ReadEurocImageCsv(const std::filesystem::path& csv, IssueLog& log,
                                              std::vector<std::int64_t>* lines) {
-  return ReadRows<EurocImageRow>(csv, 2, ParseImage, log, lines);
+  return ParseEurocImageCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
+std::vector<PositionSample> ParseEurocPositionCsv(std::string_view text,
+                                                  const std::filesystem::path& csv, IssueLog& log,
+                                                  std::vector<std::int64_t>* lines) {
+  return ParseRows<PositionSample>(text, csv, 4, ParsePosition, log, lines);
 }
 
 std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& csv, IssueLog& log,
                                                  std::vector<std::int64_t>* lines) {
-  return ReadRows<PositionSample>(csv, 4, ParsePosition, log, lines);
+  return ParseEurocPositionCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
+std::vector<GroundTruthSample> ParseEurocGroundTruthCsv(std::string_view text,
+                                                        const std::filesystem::path& csv,
+                                                        IssueLog& log,
+                                                        std::vector<std::int64_t>* lines) {
+  return ParseRows<GroundTruthSample>(text, csv, 17, ParseGroundTruth, log, lines);
 }
 
 std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::path& csv,
                                                        IssueLog& log,
                                                        std::vector<std::int64_t>* lines) {
-  return ReadRows<GroundTruthSample>(csv, 17, ParseGroundTruth, log, lines);
+  return ParseEurocGroundTruthCsv(ReadEurocTextFile(csv), csv, log, lines);
 }
 
 std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv) {

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,6 +55,20 @@ std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& cs
 std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::path& csv,
                                                        IssueLog& log,
                                                        std::vector<std::int64_t>* lines = nullptr);
+
+// The same parsers on text already in memory; `csv` only names the source in messages.
+std::vector<ImuSample> ParseEurocImuCsv(std::string_view text, const std::filesystem::path& csv,
+                                        IssueLog& log, std::vector<std::int64_t>* lines = nullptr);
+std::vector<EurocImageRow> ParseEurocImageCsv(std::string_view text,
+                                              const std::filesystem::path& csv, IssueLog& log,
+                                              std::vector<std::int64_t>* lines = nullptr);
+std::vector<PositionSample> ParseEurocPositionCsv(std::string_view text,
+                                                  const std::filesystem::path& csv, IssueLog& log,
+                                                  std::vector<std::int64_t>* lines = nullptr);
+std::vector<GroundTruthSample> ParseEurocGroundTruthCsv(std::string_view text,
+                                                        const std::filesystem::path& csv,
+                                                        IssueLog& log,
+                                                        std::vector<std::int64_t>* lines = nullptr);
 
 // Reads a whole (text) file; throws InputError(path, 0, ...) when it cannot be opened or read.
 std::string ReadEurocTextFile(const std::filesystem::path& path);

@@ -271,12 +271,27 @@ EurocSensorKind EurocSensorKindFromName(const std::string& folder_name) {
 }
 
 EurocSensorYaml ReadEurocSensorYaml(const fs::path& yaml, const std::string& name, IssueLog& log) {
+  std::string text;
+  try {
+    text = ReadEurocTextFile(yaml);
+  } catch (const InputError& error) {
+    log.Error(error);
+    EurocSensorYaml out;
+    out.name = name;
+    out.kind = EurocSensorKindFromName(name);
+    return out;
+  }
+  return ParseEurocSensorYaml(text, yaml, name, log);
+}
+
+EurocSensorYaml ParseEurocSensorYaml(const std::string& text, const fs::path& yaml,
+                                     const std::string& name, IssueLog& log) {
   EurocSensorYaml out;
   out.name = name;
   out.kind = EurocSensorKindFromName(name);
   YAML::Node loaded;
   const bool parsed = Try(yaml, log, [&] {
-    loaded = YAML::Load(StripDirectives(ReadEurocTextFile(yaml)));
+    loaded = YAML::Load(StripDirectives(text));
     if (!loaded.IsMap()) throw InputError(yaml, 1, "expected a map of keys (sensor_type: ...)");
   });
   if (!parsed) return out;

@@ -46,6 +46,9 @@ EurocSensorYaml ReadEurocSensorYaml(const std::filesystem::path& yaml, const std
                                     IssueLog& log);
 // Throws InputError on the first problem.
 EurocSensorYaml ReadEurocSensorYaml(const std::filesystem::path& yaml, const std::string& name);
+// Parses yaml text already in memory; `yaml` only names the source in messages.
+EurocSensorYaml ParseEurocSensorYaml(const std::string& text, const std::filesystem::path& yaml,
+                                     const std::string& name, IssueLog& log);
 
 // Shorthands that also require the file to describe the expected kind.
 CameraCalibration ReadEurocCameraYaml(const std::filesystem::path& yaml,

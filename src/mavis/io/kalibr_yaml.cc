@@ -143,7 +143,7 @@ std::vector<CamchainEntry> CamchainEntries(const YAML::Node& root, const YamlFil
     const int index = std::stoi(name.substr(3));
     if (by_index.count(index) > 0) file.Fail(kv.first, fmt::format("{} appears twice", name));
     if (!kv.second.IsMap()) file.Fail(kv.first, fmt::format("{} must be a map", name));
-    by_index[index] = {index, kv.first, kv.second};
+    by_index.emplace(index, CamchainEntry{index, kv.first, kv.second});
   }
   if (by_index.empty()) file.Fail(root, "no cameras (expected keys cam0, cam1, ...)");
   std::vector<CamchainEntry> entries;
@@ -239,19 +239,17 @@ ImuCalibration ReadKalibrImu(const std::filesystem::path& path) {
   return WithYaml(path, [&](const YAML::Node& root, const YamlFile& file) {
     if (!root.IsMap()) file.Fail(root, "expected a map with key imu0 (or the IMU keys)");
     ImuCalibration imu;
-    YAML::Node node = root;
-    YAML::Node where = root;
-    std::string name = "imu0";
-    if (!root["accelerometer_noise_density"].IsDefined()) {
-      if (root.size() != 1 || !root.begin()->first.IsScalar() ||
-          root.begin()->first.Scalar().compare(0, 3, "imu") != 0) {
-        file.Fail(root, "expected one key imu0 (or the IMU keys at top level)");
-      }
-      name = root.begin()->first.Scalar();
-      node = root.begin()->second;
-      where = root.begin()->first;
-      if (!node.IsMap()) file.Fail(root.begin()->first, fmt::format("{} must be a map", name));
+    // YAML::Node's operator= writes through to the node it refers to (it would overwrite the
+    // root here), so the IMU map is picked by construction, never by assignment.
+    const bool flat = root["accelerometer_noise_density"].IsDefined();
+    if (!flat && (root.size() != 1 || !root.begin()->first.IsScalar() ||
+                  root.begin()->first.Scalar().compare(0, 3, "imu") != 0)) {
+      file.Fail(root, "expected one key imu0 (or the IMU keys at top level)");
     }
+    const YAML::Node where = flat ? root : root.begin()->first;
+    const YAML::Node node = flat ? root : root.begin()->second;
+    const std::string name = flat ? "imu0" : where.Scalar();
+    if (!node.IsMap()) file.Fail(where, fmt::format("{} must be a map", name));
     imu.name = name;
     auto positive = [&](const char* key) {
       const YAML::Node value = file.Require(node, key, name, where);

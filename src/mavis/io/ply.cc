@@ -1,5 +1,6 @@
 #include "mavis/io/ply.h"
 
+#include <algorithm>
 #include <limits>
 
 #include <fmt/format.h>
@@ -27,8 +28,8 @@ struct PropertyPlan {
 };
 
 // Where each vertex property goes; checks the header's choices against what PointCloud holds.
-std::vector<PropertyPlan> PlanVertex(const PlyElement& vertex, const std::filesystem::path& path,
-                                     PointCloud* cloud) {
+std::vector<PropertyPlan> PlanVertex(const PlyElement& vertex, std::uint64_t capacity,
+                                     const std::filesystem::path& path, PointCloud* cloud) {
   static constexpr std::pair<std::string_view, Slot> kNamed[] = {
       {"x", Slot::kX},     {"y", Slot::kY},         {"z", Slot::kZ},
       {"nx", Slot::kNx},   {"ny", Slot::kNy},       {"nz", Slot::kNz},
@@ -72,7 +73,7 @@ std::vector<PropertyPlan> PlanVertex(const PlyElement& vertex, const std::filesy
   if (num_colors != 0 && num_colors != 3) {
     throw InputError(path, vertex.line, "vertex element has some of red, green, blue but not all");
   }
-  const std::size_t n = vertex.count;
+  const std::size_t n = capacity;
   cloud->points.assign(n, Eigen::Vector3d::Zero());
   if (num_normals == 3) cloud->normals.assign(n, Eigen::Vector3d::Zero());
   if (num_colors == 3) cloud->colors.assign(n, Rgb8::Zero());
@@ -219,20 +220,16 @@ PlyData ReadBody(Source& src, const PlyHeader& header, const std::filesystem::pa
   }
   PlyData data;
   for (const PlyElement& e : header.elements) {
-    // A header count beyond what the data can hold is refused before anything is allocated.
-    if (e.count > 0 && e.count > src.MaxRows(e)) {
-      throw InputError(path, e.line,
-                       fmt::format("element '{}' declares {} rows, but the data after the header "
-                                   "can hold at most {}",
-                                   e.name, e.count, src.MaxRows(e)));
-    }
+    // Arrays are sized by what the data can hold, not by the header's claim: a corrupt count
+    // then fails where the data end instead of allocating gigabytes first.
+    const std::uint64_t capacity = std::min<std::uint64_t>(e.count, src.MaxRows(e) + 1);
     if (&e == vertex) {
-      const std::vector<PropertyPlan> plan = PlanVertex(e, path, &data.cloud);
+      const std::vector<PropertyPlan> plan = PlanVertex(e, capacity, path, &data.cloud);
       ReadVertices(src, e, plan, &data.cloud);
     } else if (e.name == "face") {
       data.has_faces = true;
       const int index_property = FaceIndexProperty(e, path);
-      data.triangles.reserve(e.count);
+      data.triangles.reserve(capacity);
       ReadFaces(src, e, index_property, vertex->count, &data.triangles);
     } else {
       spdlog::debug("{}: skipping element '{}'", path.string(), e.name);

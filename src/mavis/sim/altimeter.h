@@ -19,7 +19,7 @@ struct AltimeterOptions {
   double rate_hz = 50.0;
   double latency_s = 0.0;
   std::uint64_t seed = 3;
-  SE3d T_body_sensor;                 // only the port position matters
+  SE3d T_body_sensor = SE3d();        // only the port position matters
   double reference_altitude_m = 0.0;  // world z that reads 0
   double noise_sigma_m = 0.1;
   double drift_sigma_m = 0.5;

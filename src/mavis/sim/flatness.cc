@@ -30,6 +30,15 @@ SO3d AttitudeFromThrustAndYaw(const Eigen::Vector3d& thrust_direction_world, dou
   return SO3d::FromMatrix(R);
 }
 
+double HeadingOf(const SO3d& R_world_body) {
+  const Eigen::Matrix3d R = R_world_body.matrix();
+  const Eigen::Vector3d x_b = R.col(0);
+  const Eigen::Vector3d z_b = R.col(2);
+  MAVIS_CHECK(std::abs(z_b.z()) > 1e-6, "body z axis is horizontal: no heading");
+  const Eigen::Vector3d x_c = x_b - (x_b.z() / z_b.z()) * z_b;
+  return std::atan2(x_c.y(), x_c.x());
+}
+
 KinematicState StateFromFlatOutput(const FlatOutput& ref, Timestamp t_ns, double gravity) {
   const Eigen::Vector3d thrust = ref.a_world + Eigen::Vector3d(0.0, 0.0, gravity);
   MAVIS_CHECK(thrust.norm() > 1e-3, "reference asks for free fall (|a + g| = {})", thrust.norm());

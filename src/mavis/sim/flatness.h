@@ -28,4 +28,10 @@ KinematicState StateFromTrajectory(const ReferenceTrajectory& trajectory, double
 // The attitude alone (the controller's desired attitude for a thrust vector and a yaw).
 SO3d AttitudeFromThrustAndYaw(const Eigen::Vector3d& thrust_direction_world, double yaw_rad);
 
+// The yaw of this construction for any attitude: the heading of the horizontal vector in the
+// plane of body x and z, so AttitudeFromThrustAndYaw(R e_z, HeadingOf(R)) == R. It differs from
+// the ZYX Euler yaw when the body is tilted; a controller that holds one while building the
+// attitude with the other turns slowly.
+double HeadingOf(const SO3d& R_world_body);
+
 }  // namespace mavis::sim

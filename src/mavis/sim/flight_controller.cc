@@ -124,7 +124,7 @@ Eigen::Vector4d FlightController::ToyDrone(const ToyDroneCommand& command,
 Eigen::Vector4d FlightController::Velocity(const VelocityCommand& command,
                                            const QuadrotorState& state) const {
   const QuadrotorLimits& lim = params_.limits;
-  const double yaw = YawOf(state.R_world_body);
+  const double yaw = HeadingOf(state.R_world_body);
   Eigen::Vector3d v_d = SO3d::RotZ(yaw) * command.v_heading;
   const double horizontal = v_d.head<2>().norm();
   if (horizontal > lim.max_horizontal_speed_mps) {

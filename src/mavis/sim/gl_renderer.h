@@ -40,6 +40,7 @@ struct GlScene;
 
 struct GlRendererOptions {
   int max_anisotropy = 8;    // texture anisotropic filtering (1 = trilinear only)
+  bool mipmaps = true;       // false: bilinear without mip-maps (aliases; for comparisons only)
   int shadow_map_px = 2048;  // side of the sun's shadow map (Lighting::shadows)
   double near_m = 0.03;      // clipping planes of every view
   double far_m = 500.0;

@@ -14,7 +14,7 @@ namespace mavis::sim {
 
 struct GroundTruthOptions {
   double rate_hz = 200.0;
-  SE3d T_body_frame;
+  SE3d T_body_frame = SE3d();
 
   void Check() const;
 };

@@ -27,8 +27,8 @@ struct ImuModelOptions {
   double rate_hz = 200.0;
   double latency_s = 0.0;  // delivery delay; samples are stamped at the measurement time
   std::uint64_t seed = 1;
-  SE3d T_body_imu;  // identity: the body frame is the IMU frame, as in EuRoC
-  ImuNoise noise;
+  SE3d T_body_imu = SE3d();  // identity: the body frame is the IMU frame, as in EuRoC
+  ImuNoise noise = {};
   bool noise_enabled = true;  // false: exact samples with the (constant) initial biases
   Eigen::Vector3d initial_gyro_bias = Eigen::Vector3d::Zero();   // rad/s
   Eigen::Vector3d initial_accel_bias = Eigen::Vector3d::Zero();  // m/s^2

@@ -22,7 +22,7 @@ enum class TargetPath {
 
 struct MovingTargetOptions {
   TargetPath path = TargetPath::kCircle;
-  std::vector<Eigen::Vector2d> waypoints;  // kWaypoints, world x, y; at least 3
+  std::vector<Eigen::Vector2d> waypoints = {};  // kWaypoints, world x, y; at least 3
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   double radius_m = 1.0;
   double half_width_m = 2.0;  // a

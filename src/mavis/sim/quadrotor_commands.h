@@ -60,7 +60,7 @@ struct AttitudeThrustCommand {
 // Fly a reference trajectory with the onboard position controller (feed-forward from flatness,
 // PD on the position error). Trajectory time 0 is start_ns.
 struct TrajectoryCommand {
-  std::shared_ptr<const ReferenceTrajectory> reference;
+  std::shared_ptr<const ReferenceTrajectory> reference = nullptr;
   Timestamp start_ns = 0;
 };
 

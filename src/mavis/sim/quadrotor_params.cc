@@ -100,7 +100,7 @@ QuadrotorParams ArDrone2() {
   p.torque_coefficient = 0.016 * p.thrust_coefficient;
   p.max_rotor_speed_rad_s = 495.0;
   p.min_rotor_speed_rad_s = 120.0;
-  p.motor_time_constant_s = 0.02;
+  p.motor_time_constant_s = 0.015;
   // tum_ardrone's identified model (thesis notes 2.4, Drone_Param.h): x'' = c1 (c2 f_x - x')
   // with c1 = 0.58 1/s is linear drag D = c1 m; c2 = 17.8 m/s is close to g / c1 = 16.9.
   p.linear_drag_n_per_mps = Eigen::Vector3d(0.58 * 0.420, 0.58 * 0.420, 0.30);

@@ -53,8 +53,8 @@ struct QuadrotorParams {
   Eigen::Vector3d linear_drag_n_per_mps = Eigen::Vector3d(0.1, 0.1, 0.2);
   double ground_friction = 0.5;    // Coulomb coefficient of the feet on the floor
   double command_latency_s = 0.0;  // link + onboard delay before a command takes effect
-  QuadrotorGains gains;
-  QuadrotorLimits limits;
+  QuadrotorGains gains = {};
+  QuadrotorLimits limits = {};
 
   void Check() const;
 

@@ -44,7 +44,7 @@ struct HoverOptions {
   Eigen::Vector3d position_world = Eigen::Vector3d(0.0, 0.0, 1.0);
   double yaw_rad = 0.0;
   double duration_s = 10.0;
-  Excitation excitation;
+  Excitation excitation = {};
 
   void Check() const;
 };
@@ -58,7 +58,7 @@ struct CircleOptions {
   bool clockwise = false;        // seen from above
   double start_angle_rad = 0.0;  // polar angle of the start point around the centre
   YawReference yaw{.mode = YawMode::kTangent};
-  Excitation excitation;
+  Excitation excitation = {};
 
   void Check() const;
 };
@@ -73,7 +73,7 @@ struct FigureEightOptions {
   double duration_s = 30.0;
   double ramp_s = 2.0;
   YawReference yaw{.mode = YawMode::kTangent};
-  Excitation excitation;
+  Excitation excitation = {};
 
   void Check() const;
 };
@@ -88,7 +88,7 @@ struct LawnmowerOptions {
   int num_rows = 4;
   double speed_mps = 0.5;
   double yaw_rad = 0.0;  // constant heading (a survey camera looks down)
-  Excitation excitation;
+  Excitation excitation = {};
 
   void Check() const;
 };
@@ -106,7 +106,7 @@ struct SmoothRandomOptions {
   double max_yaw_step_rad = 1.0;  // yaw change between waypoints, uniform in [-max, max]
   double max_acceleration_mps2 = 3.0;
   std::uint64_t seed = 1;
-  Excitation excitation;
+  Excitation excitation = {};
 
   void Check() const;
 };

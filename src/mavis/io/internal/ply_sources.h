@@ -28,10 +28,11 @@ class PlyAsciiSource {
                  const std::filesystem::path& path)
       : data_(data), line_no_(header_lines), path_(path) {}
 
-  // Rows take at least two bytes per property ("0 0 0\n").
-  std::uint64_t MaxRows(const PlyElement& element) const {
+  // How many rows the rest of the data can start: a row takes at least one character and a
+  // newline.
+  std::uint64_t MaxRows(const PlyElement& /*element*/) const {
     const std::size_t rest = pos_ < data_.size() ? data_.size() - pos_ : 0;
-    return (rest + 1) / (2 * element.properties.size());
+    return (rest + 1) / 2;
   }
 
   void BeginRow(const PlyElement& element, std::uint64_t index) {
@@ -153,6 +154,7 @@ class PlyBinarySource {
         swap_(big_endian != (std::endian::native == std::endian::big)),
         path_(path) {}
 
+  // How many rows the rest of the data can start (each takes at least MinRowBytes).
   std::uint64_t MaxRows(const PlyElement& element) const {
     return (data_.size() - pos_) / element.MinRowBytes();
   }
