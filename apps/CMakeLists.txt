@@ -3,8 +3,11 @@ add_executable(mavis
   main.cc
   commands/dataset_command.cc
   commands/eval_command.cc
+  commands/eval_report.cc
   commands/demo_command.cc
   commands/calib_command.cc
   commands/bench_command.cc)
 target_include_directories(mavis PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mavis PRIVATE mavis::io mavis::eval CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Lets the CLI find scripts/ (plotting) when run from a build tree.
+target_compile_definitions(mavis PRIVATE MAVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

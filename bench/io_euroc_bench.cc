@@ -20,7 +20,9 @@ fs::path SyntheticImuCsv() {
   const fs::path path = fs::temp_directory_path() / "mavis_bench_io_euroc_imu.csv";
   if (fs::exists(path)) return path;
   mavis::Rng rng(/*seed=*/1);
-  std::ofstream out(path, std::ios::binary);
+  // Written aside and renamed, so an interrupted run never leaves a short file to be reused.
+  const fs::path partial = fs::path(path).concat(".partial");
+  std::ofstream out(partial, std::ios::binary);
   out << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
          "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
   std::int64_t t_ns = 1403715273262142976;
@@ -31,6 +33,8 @@ fs::path SyntheticImuCsv() {
                        rng.Gaussian(0.0, 1.0));
     t_ns += 5'000'000 + rng.UniformInt(-100, 100);
   }
+  out.close();
+  fs::rename(partial, path);
   return path;
 }
 
@@ -54,8 +58,8 @@ void ParseImu(benchmark::State& state, const fs::path& csv) {
   }
   state.SetBytesProcessed(state.iterations() * bytes);
   state.counters["rows"] = static_cast<double>(rows);
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(bytes) * 1e-6,
-                                              benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MB"] = benchmark::Counter(static_cast<double>(bytes) * 1e-6,
+                                            benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_ReadEurocImuCsvSynthetic(benchmark::State& state) { ParseImu(state, SyntheticImuCsv()); }

@@ -74,7 +74,8 @@ void BM_FlatnessImuSample(benchmark::State& state) {
   Timestamp t = 0;
   for (auto _ : state) {
     t += 5'000'000;
-    benchmark::DoNotOptimize(imu.Sample(StateFromTrajectory(traj, ToSeconds(t % 30'000'000'000), t)));
+    benchmark::DoNotOptimize(
+        imu.Sample(StateFromTrajectory(traj, ToSeconds(t % 30'000'000'000), t)));
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -84,7 +85,8 @@ void BM_MinSnap(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   Rng rng(1);
   Eigen::MatrixXd w(4, n);
-  for (int i = 0; i < n; ++i) w.col(i) << rng.Uniform(), rng.Uniform(), rng.Uniform(), rng.Uniform();
+  for (int i = 0; i < n; ++i)
+    w.col(i) << rng.Uniform(), rng.Uniform(), rng.Uniform(), rng.Uniform();
   const std::vector<double> durations(n - 1, 1.0);
   for (auto _ : state) benchmark::DoNotOptimize(SolveMinSnap(w, durations));
   state.SetItemsProcessed(state.iterations());

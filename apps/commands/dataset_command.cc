@@ -1,7 +1,8 @@
 // mavis dataset info PATH | mavis dataset check PATH: inspect an EuRoC/ASL dataset.
 //   info   prints streams, counts, rates (measured and declared), spans, gaps and calibration.
-//   check  prints every problem as "path:line: what is wrong", then a summary line; a dataset
-//          with errors is not usable and the command fails with exit code 2 (a UserError).
+//   check  prints every problem as "path:line: what is wrong" (warnings as "path:line: warning:
+//          what"), then a summary line; a dataset with errors is not usable and the command
+//          fails with exit code 2 (a UserError).
 
 #include <iostream>
 #include <memory>
@@ -43,8 +44,11 @@ void RunDatasetCheck(const DatasetCheckArgs& args) {
                                         .max_issues_per_file = args.max_issues_per_file});
   for (const io::DatasetIssue& issue : report.issues) {
     if (args.errors_only && issue.severity != io::IssueSeverity::kError) continue;
-    std::cout << issue.ToString()
-              << (issue.severity == io::IssueSeverity::kWarning ? " [warning]" : "") << '\n';
+    // Compiler style, so editors jump to the line: "path:line: warning: what" for warnings.
+    std::cout << (issue.severity == io::IssueSeverity::kWarning
+                      ? fmt::format("{}: warning: {}", issue.Location(), issue.message)
+                      : issue.ToString())
+              << '\n';
   }
   std::cout << fmt::format("{}: {}", args.path, report.Summary()) << std::endl;
   if (!report.usable()) {

@@ -71,8 +71,8 @@ TEST(DatasetCommand, CheckOfTheSharedSampleListsTheMissingImages) {
   const fs::path dir = SharedDataDir() / "euroc_v1_01_micro";
   if (!fs::exists(dir / "mav0")) GTEST_SKIP() << "no EuRoC sample at " << dir;
   const std::string out = RunMavis({"dataset", "check", "--quick", dir.string()});
-  EXPECT_THAT(out, HasSubstr("cam1/data.csv:100: image data/1403715278162142976.png does not "
-                             "exist; row dropped [warning]"));
+  EXPECT_THAT(out, HasSubstr("cam1/data.csv:100: warning: image data/1403715278162142976.png "
+                             "does not exist; row dropped"));
   EXPECT_THAT(out, HasSubstr("usable: 0 errors, 5 warnings"));
 }
 

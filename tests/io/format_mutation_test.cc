@@ -2,6 +2,8 @@
 // never crash, hang or throw anything else (a YAML::Exception, std::out_of_range, a failed
 // MAVIS_CHECK).
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -72,6 +74,21 @@ std::string Mutate(std::string s, Rng& rng) {
     }
   }
   return s;
+}
+
+// 500 mutations per format keep the test under half a second; set MAVIS_FORMAT_MUTATIONS for a
+// longer run (50 000 per format took 38 s).
+int NumIterations() {
+  const char* env = std::getenv("MAVIS_FORMAT_MUTATIONS");
+  return env != nullptr ? std::max(1, std::atoi(env)) : 500;
+}
+
+// Unlink, then create: ext4 flushes a file rewritten through O_TRUNC on close, which made this
+// test wait 20 times longer on disk than it computes.
+void Rewrite(const std::filesystem::path& path, const std::string& content) {
+  std::filesystem::remove(path);
+  std::ofstream out(path, std::ios::binary);
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
 }
 
 struct Case {
@@ -153,18 +170,17 @@ TEST(FormatMutation, ReadersSucceedOrThrowInputError) {
   const spdlog::level::level_enum log_level = spdlog::get_level();
   spdlog::set_level(spdlog::level::err);
   const auto path = TestTempDir() / "mutated";
-  for (const Case& c : MakeCases()) {
-    ASSERT_NO_THROW(c.read([&] {
-      mavis::testing::WriteTestFile("mutated", c.seed_content);
-      return path;
-    }()))
-        << c.name << ": the unmutated file must read";
-    Rng rng(/*seed=*/std::hash<std::string>{}(c.name) % 1000);
+  const std::vector<Case> cases = MakeCases();
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    Rewrite(path, c.seed_content);
+    ASSERT_NO_THROW(c.read(path)) << c.name << ": the unmutated file must read";
+    Rng rng(/*seed=*/100 + k);
     int num_ok = 0;
     int num_rejected = 0;
-    for (int iteration = 0; iteration < 300; ++iteration) {
+    for (int iteration = 0; iteration < NumIterations(); ++iteration) {
       const std::string content = Mutate(c.seed_content, rng);
-      mavis::testing::WriteTestFile("mutated", content);
+      Rewrite(path, content);
       try {
         c.read(path);
         ++num_ok;

@@ -45,10 +45,16 @@ PointCloud RandomCloud(Rng& rng, int n, bool normals, bool colors) {
   return cloud;
 }
 
-// Component by component: Eigen 3.4's v.cast<float>().cast<double>() compiled by GCC 12 at -O2
-// sometimes skips the float rounding of an element.
+// The float rounding goes through a volatile: GCC 12.2's SLP vectorizer at -O2 drops the
+// rounding of (double)(float)x when two or three of them are packed (struct {double a, b, c;}
+// built from three such casts compiles to a plain copy of a and b).
+double RoundToFloat(double v) {
+  const volatile float f = static_cast<float>(v);
+  return f;
+}
+
 Eigen::Vector3d AsFloat(const Eigen::Vector3d& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+  return {RoundToFloat(v.x()), RoundToFloat(v.y()), RoundToFloat(v.z())};
 }
 
 void ExpectCloudEqualsFloatCast(const PointCloud& read, const PointCloud& written) {
@@ -163,6 +169,19 @@ TEST(Ply, ReadsOtherWritersFiles) {
   const PointCloud cloud = ReadPlyPointCloud(path);
   ASSERT_NE(cloud.field("quality"), nullptr);
   EXPECT_EQ(cloud.field("quality")->values, (std::vector<float>{7, 8, 9, 10}));
+}
+
+TEST(Ply, ReadsEmptyElements) {
+  const std::string header =
+      "ply\nformat {} 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+      "element marker 0\nend_header\n";
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    const TriangleMesh mesh =
+        ReadPlyMesh(WriteTestFile("empty.ply", fmt::format(fmt::runtime(header), format)));
+    EXPECT_TRUE(mesh.vertices.empty());
+    EXPECT_TRUE(mesh.triangles.empty());
+  }
 }
 
 // A hand-made big-endian file, so the byte order is checked independently of the writer.

@@ -53,8 +53,8 @@ TEST(ImuModel, IntegratingExactSamplesReproducesAFlatnessTrajectory) {
     const double t = ToSeconds(samples[2 * i].t_ns);
     const KinematicState truth = StateFromTrajectory(traj, t, 0);
     worst_m = std::max(worst_m, (nav[i].p_world - truth.T_world_body.translation()).norm());
-    worst_rad = std::max(
-        worst_rad, (nav[i].R_world_body.inverse() * truth.T_world_body.rotation()).angle());
+    worst_rad = std::max(worst_rad,
+                         (nav[i].R_world_body.inverse() * truth.T_world_body.rotation()).angle());
   }
   EXPECT_NEAR(ToSeconds(samples[2 * (nav.size() - 1)].t_ns), 10.0, 1e-9);
   EXPECT_LT(worst_m, 1e-3);
@@ -85,11 +85,11 @@ TEST(ImuModel, IntegratingExactSamplesReproducesASimulatedFlight) {
     samples.push_back(imu.Sample(quad.kinematics()));
     truths.push_back(truth.Sample(quad.kinematics()));
   }
-  const std::vector<testing::NavState> nav = testing::IntegrateImuRk4(
-      samples,
-      {truths[0].T_world_body.translation(), truths[0].v_world_body,
-       truths[0].T_world_body.rotation()},
-      kStandardGravity);
+  const std::vector<testing::NavState> nav =
+      testing::IntegrateImuRk4(samples,
+                               {truths[0].T_world_body.translation(), truths[0].v_world_body,
+                                truths[0].T_world_body.rotation()},
+                               kStandardGravity);
   double worst_m = 0.0;
   for (std::size_t i = 0; i < nav.size(); ++i) {
     worst_m = std::max(worst_m, (nav[i].p_world - truths[2 * i].T_world_body.translation()).norm());

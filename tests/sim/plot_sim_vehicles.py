@@ -17,24 +17,30 @@ def main():
     eight = np.genfromtxt(f"{folder}/figure_eight.csv", delimiter=",", names=True)
     allan = np.genfromtxt(f"{folder}/allan.csv", delimiter=",", names=True)
 
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.9), dpi=80)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.0), dpi=80)
     ax = axes[0]
-    ax.plot(eight["ref_x"], eight["ref_y"], "k--", lw=1, label="reference")
-    ax.plot(eight["sim_x"], eight["sim_y"], "C0", lw=1.2, label="simulated AR.Drone 2")
+    ax.plot(eight["ref_x"], eight["ref_y"], "k--", lw=1.5, label="reference")
+    ax.plot(eight["onboard_x"], eight["onboard_y"], "C0", lw=1, label="onboard trajectory mode")
+    ax.plot(eight["offboard_x"], eight["offboard_y"], "C3", lw=1,
+            label="velocity commands, 25 Hz, 100 ms link")
     ax.set_aspect("equal")
+    ax.set_ylim(-2.7, 1.5)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title("figure-eight at 1.5 m/s, top view")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("AR.Drone 2 preset, figure-eight at 1.5 m/s")
+    ax.legend(loc="lower center", fontsize=7)
 
     ax = axes[1]
-    err = np.sqrt((eight["sim_x"] - eight["ref_x"]) ** 2 + (eight["sim_y"] - eight["ref_y"]) ** 2
-                  + (eight["sim_z"] - eight["ref_z"]) ** 2)
-    ax.plot(eight["t_s"], 100 * err, "C3")
+    for prefix, colour, label in (("onboard", "C0", "onboard trajectory mode"),
+                                  ("offboard", "C3", "velocity commands over the link")):
+        err = np.sqrt(sum((eight[f"{prefix}_{a}"] - eight[f"ref_{a}"]) ** 2 for a in "xyz"))
+        ax.semilogy(eight["t_s"][1:], 100 * err[1:], colour, lw=1, label=label)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("position error [cm]")
-    ax.set_title("tracking error (onboard controller)")
-    ax.grid(alpha=0.3)
+    ax.set_title("tracking error")
+    ax.set_ylim(0.05, 100)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
 
     ax = axes[2]
     ax.loglog(allan["tau_s"], allan["gyro_sim"], "C0", label="gyro, simulated [rad/s]")

@@ -11,3 +11,7 @@ mavis_add_test(sim_scene_test
 mavis_add_test(sim_render_test
   SRCS ${CMAKE_CURRENT_LIST_DIR}/gl_renderer_test.cc
   DEPS mavis::sim mavis_sim_render_test_util)
+
+# Not a test: writes the figures of docs/sim_scenes.md (sim_render_figures docs/figures).
+add_executable(sim_render_figures ${CMAKE_CURRENT_LIST_DIR}/sim_render_figures.cc)
+target_link_libraries(sim_render_figures PRIVATE mavis::sim opencv_imgcodecs)

@@ -1,9 +1,11 @@
 // Scene building: primitives, generators, YAML descriptions and mesh files.
 
 #include <fstream>
+#include <numbers>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "mavis/base/errors.h"
 #include "mavis/sim/mesh_loader.h"

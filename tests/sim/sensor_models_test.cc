@@ -48,7 +48,8 @@ TEST(RangeSensor, ReadsTheFloorAndTheStepBelow) {
   EXPECT_DOUBLE_EQ(sonar.Sample(At(2.0, 0.0, 1.5), rays).range_m, 1.0);
   // Crossing the step: the range drops by the step height.
   std::vector<double> ranges;
-  for (double x = 0.0; x < 2.0; x += 0.1) ranges.push_back(sonar.Sample(At(x, 0, 1.5), rays).range_m);
+  for (double x = 0.0; x < 2.0; x += 0.1)
+    ranges.push_back(sonar.Sample(At(x, 0, 1.5), rays).range_m);
   EXPECT_DOUBLE_EQ(ranges.front() - ranges.back(), 0.5);
 }
 
@@ -111,10 +112,11 @@ TEST(Altimeter, WhiteNoiseAroundTheHeightAboveTakeOff) {
 }
 
 TEST(Altimeter, DriftIsAGaussMarkovProcess) {
-  Altimeter baro({.rate_hz = 10.0, .noise_sigma_m = 0.0, .drift_sigma_m = 0.5,
-                  .drift_time_constant_s = 10.0});
+  Altimeter baro(
+      {.rate_hz = 10.0, .noise_sigma_m = 0.0, .drift_sigma_m = 0.5, .drift_time_constant_s = 10.0});
   std::vector<double> drift;
-  for (int i = 0; i < 60000; ++i) drift.push_back(baro.Sample(At(0, 0, 0, SO3d(), (i + 1) * 100 * kMs)).altitude_m);
+  for (int i = 0; i < 60000; ++i)
+    drift.push_back(baro.Sample(At(0, 0, 0, SO3d(), (i + 1) * 100 * kMs)).altitude_m);
   EXPECT_EQ(drift.front(), 0.0);  // zeroed at take-off
   double sum_sq = 0.0, lagged = 0.0;
   const int lag = 100;  // one time constant
@@ -128,9 +130,12 @@ TEST(Altimeter, DriftIsAGaussMarkovProcess) {
 }
 
 TEST(NavdataModel, VelocityIsInTheHeadingFrameAndDelayed) {
-  NavdataModel navdata({.velocity_delay_s = 0.04, .velocity_time_constant_s = 0.0,
-                        .velocity_noise_sigma_mps = 0.0, .attitude_noise_sigma_rad = 0.0,
-                        .yaw_drift_rad_per_sqrt_s = 0.0, .altitude_noise_sigma_m = 0.0});
+  NavdataModel navdata({.velocity_delay_s = 0.04,
+                        .velocity_time_constant_s = 0.0,
+                        .velocity_noise_sigma_mps = 0.0,
+                        .attitude_noise_sigma_rad = 0.0,
+                        .yaw_drift_rad_per_sqrt_s = 0.0,
+                        .altitude_noise_sigma_m = 0.0});
   const SO3d R = SO3d::RotZ(std::numbers::pi / 2) * SO3d::RotX(0.1);
   SampleClock clock(200.0, 0);
   Timestamp first_moving = -1;

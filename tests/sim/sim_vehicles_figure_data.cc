@@ -1,6 +1,7 @@
 // Writes the data behind docs/figures/sim_vehicles.png into the folder given as argument:
-//   figure_eight.csv  t, reference xyz, simulated xyz (AR.Drone 2 preset flying a figure-eight
-//                     with its onboard trajectory controller)
+//   figure_eight.csv  t, reference xyz, simulated xyz of the AR.Drone 2 preset flying a
+//                     figure-eight (a) with its onboard trajectory controller and (b) through its
+//                     velocity interface, commanded off-board at 25 Hz over the 100 ms link
 //   allan.csv         tau, Allan deviation of the simulated stationary IMU (gyro, accel; mean of
 //                     the three axes) and of the configured model
 // Then: /usr/bin/python3 tests/sim/plot_sim_vehicles.py <folder> docs/figures/sim_vehicles.png
@@ -10,10 +11,12 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "mavis/sim/flatness.h"
 #include "mavis/sim/imu_model.h"
 #include "mavis/sim/quadrotor.h"
 #include "mavis/sim/sample_clock.h"
@@ -36,16 +39,32 @@ void WriteFigureEight(const std::filesystem::path& path) {
   QuadrotorOptions o;
   o.start_on_ground = false;
   o.T_world_body_initial = SE3d(SO3d(), f.center_world);
-  Quadrotor quad(ArDrone2(), o);
-  quad.SendCommand(0, TrajectoryCommand{reference, 0});
+  Quadrotor onboard(ArDrone2(), o);
+  onboard.SendCommand(0, TrajectoryCommand{reference, 0});
+  Quadrotor offboard(ArDrone2(), o);
   std::ofstream out(path);
-  out << "t_s,ref_x,ref_y,ref_z,sim_x,sim_y,sim_z\n";
+  out << "t_s,ref_x,ref_y,ref_z,onboard_x,onboard_y,onboard_z,offboard_x,offboard_y,offboard_z\n";
+  constexpr Timestamp kControlPeriod = 40'000'000;  // 25 Hz, as the thesis' ground station
   for (Timestamp t = 0; t <= FromSeconds(f.duration_s); t += 20'000'000) {
-    quad.AdvanceTo(t);
-    const Eigen::Vector3d r = reference->Evaluate(ToSeconds(t)).p_world;
-    const Eigen::Vector3d p = quad.state().p_world;
-    out << fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", ToSeconds(t), r.x(),
-                       r.y(), r.z(), p.x(), p.y(), p.z());
+    onboard.AdvanceTo(t);
+    offboard.AdvanceTo(t);
+    const FlatOutput ref = reference->Evaluate(ToSeconds(t));
+    if (t % kControlPeriod == 0) {
+      // Velocity feed-forward taken 0.6 s ahead (the link latency plus the 0.5 s time constant
+      // of the onboard velocity loop) plus a P term on position, in the heading frame.
+      const double heading = HeadingOf(offboard.state().R_world_body);
+      const FlatOutput ahead = reference->Evaluate(ToSeconds(t) + 0.6);
+      const Eigen::Vector3d v_world =
+          ahead.v_world + 1.0 * (ref.p_world - offboard.state().p_world);
+      const double yaw_error = std::remainder(ref.yaw_rad - heading, 2.0 * std::numbers::pi);
+      offboard.SendCommand(
+          t, VelocityCommand{SO3d::RotZ(-heading) * v_world, ref.yaw_rate_rad_s + 1.0 * yaw_error});
+    }
+    const Eigen::Vector3d& a = onboard.state().p_world;
+    const Eigen::Vector3d& b = offboard.state().p_world;
+    out << fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+                       ToSeconds(t), ref.p_world.x(), ref.p_world.y(), ref.p_world.z(), a.x(),
+                       a.y(), a.z(), b.x(), b.y(), b.z());
   }
 }
 
@@ -70,7 +89,8 @@ void WriteAllan(const std::filesystem::path& path) {
     if (clusters.empty() || c != clusters.back()) clusters.push_back(c);
   }
   std::vector<std::vector<double>> adev;
-  for (const auto& r : rates) adev.push_back(testing::AllanDeviation(r, 1.0 / options.rate_hz, clusters));
+  for (const auto& r : rates)
+    adev.push_back(testing::AllanDeviation(r, 1.0 / options.rate_hz, clusters));
   const ImuNoise& n = options.noise;
   auto theory = [](double white, double walk, double tau) {
     return std::sqrt(white * white / tau + walk * walk * tau / 3.0);

@@ -30,7 +30,8 @@ TEST(MinSnap, TwoWaypointsGiveTheSmootherstep) {
 TEST(MinSnap, PassesItsWaypointsWithContinuousDerivatives) {
   Rng rng(3);
   Eigen::MatrixXd w(3, 7);
-  for (int i = 0; i < w.cols(); ++i) w.col(i) = Eigen::Vector3d(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(0, 2));
+  for (int i = 0; i < w.cols(); ++i)
+    w.col(i) = Eigen::Vector3d(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(0, 2));
   const std::vector<double> durations = {1.5, 0.7, 2.0, 1.1, 0.9, 1.8};
   const PiecewisePolynomial poly = SolveMinSnap(w, durations);
   ASSERT_EQ(poly.num_segments(), 6);
@@ -114,7 +115,8 @@ void ExpectConsistentDerivatives(const ReferenceTrajectory& traj, const std::str
     const double tol = 1e-5;
     EXPECT_LT(((b.p_world - a.p_world) / (2 * h) - m.v_world).norm(), tol) << name << " t " << t;
     EXPECT_LT(((b.v_world - a.v_world) / (2 * h) - m.a_world).norm(), tol) << name << " t " << t;
-    EXPECT_LT(((b.a_world - a.a_world) / (2 * h) - m.jerk_world).norm(), 1e-4) << name << " t " << t;
+    EXPECT_LT(((b.a_world - a.a_world) / (2 * h) - m.jerk_world).norm(), 1e-4)
+        << name << " t " << t;
     EXPECT_LT(((b.jerk_world - a.jerk_world) / (2 * h) - m.snap_world).norm(), 1e-3)
         << name << " t " << t;
     const double dyaw = std::remainder(b.yaw_rad - a.yaw_rad, 2.0 * std::numbers::pi);
@@ -238,9 +240,9 @@ TEST(Flatness, RatesAreTheDerivativeOfTheAttitude) {
     const KinematicState s = StateFromTrajectory(traj, t, 0);
     const FlatOutput ref = traj.Evaluate(t);
     const Eigen::Vector3d z_body = s.T_world_body.rotation() * Eigen::Vector3d::UnitZ();
-    EXPECT_THAT(z_body, testing::MatrixNear(
-                            (ref.a_world + Eigen::Vector3d(0, 0, kStandardGravity)).normalized(),
-                            1e-12));
+    EXPECT_THAT(z_body,
+                testing::MatrixNear(
+                    (ref.a_world + Eigen::Vector3d(0, 0, kStandardGravity)).normalized(), 1e-12));
     const SO3d R0 = StateFromFlatOutput(traj.Evaluate(t - h), 0).T_world_body.rotation();
     const SO3d R1 = StateFromFlatOutput(traj.Evaluate(t + h), 0).T_world_body.rotation();
     const Eigen::Vector3d omega_numeric = (R0.inverse() * R1).Log() / (2 * h);
@@ -251,7 +253,8 @@ TEST(Flatness, RatesAreTheDerivativeOfTheAttitude) {
     const KinematicState s1 = StateFromTrajectory(traj, t + h, 0);
     const KinematicState s0 = StateFromTrajectory(traj, t - h, 0);
     const Eigen::Vector3d alpha_numeric = (s1.omega_body - s0.omega_body) / (2 * h);
-    EXPECT_THAT(s.alpha_body, testing::MatrixNear(alpha_numeric, 1e-4 * (1.0 + alpha_numeric.norm())));
+    EXPECT_THAT(s.alpha_body,
+                testing::MatrixNear(alpha_numeric, 1e-4 * (1.0 + alpha_numeric.norm())));
   }
 }
 

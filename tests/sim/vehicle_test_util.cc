@@ -56,7 +56,8 @@ NavRate Rate(const NavState& s, const ImuSample& imu, double gravity) {
   r.dp = s.v_world;
   r.dv = s.R_world_body * imu.accel_body - Eigen::Vector3d(0.0, 0.0, gravity);
   const Eigen::Vector3d& w = imu.omega_body;
-  r.dq = 0.5 * (s.R_world_body.quaternion() * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z())).coeffs();
+  r.dq =
+      0.5 * (s.R_world_body.quaternion() * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z())).coeffs();
   return r;
 }
 
@@ -99,8 +100,8 @@ std::vector<double> AllanDeviation(const std::vector<double>& rate, double tau0_
   const std::size_t n = theta.size();
   std::vector<double> deviations;
   for (const int m : cluster_sizes) {
-    MAVIS_CHECK(m > 0 && 2 * static_cast<std::size_t>(m) < n, "cluster size {} for {} samples",
-                m, rate.size());
+    MAVIS_CHECK(m > 0 && 2 * static_cast<std::size_t>(m) < n, "cluster size {} for {} samples", m,
+                rate.size());
     double sum = 0.0;
     for (std::size_t k = 0; k + 2 * m < n; ++k) {
       const double d = theta[k + 2 * m] - 2.0 * theta[k + m] + theta[k];

@@ -4,10 +4,11 @@
 
 namespace mavis::io {
 
-std::string DatasetIssue::ToString() const {
-  if (line > 0) return fmt::format("{}:{}: {}", path.string(), line, message);
-  return fmt::format("{}: {}", path.string(), message);
+std::string DatasetIssue::Location() const {
+  return line > 0 ? fmt::format("{}:{}", path.string(), line) : path.string();
 }
+
+std::string DatasetIssue::ToString() const { return fmt::format("{}: {}", Location(), message); }
 
 IssueLog::IssueLog(Mode mode, int max_issues_per_file)
     : mode_(mode), max_issues_per_file_(max_issues_per_file) {

@@ -29,6 +29,8 @@ struct DatasetIssue {
 
   // "path:line: message" ("path: message" for line 0), the form of InputError::what().
   std::string ToString() const;
+  // "path:line" ("path" for line 0).
+  std::string Location() const;
 };
 
 class IssueLog {

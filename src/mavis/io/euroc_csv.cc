@@ -1,5 +1,6 @@
 #include "mavis/io/euroc_csv.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -74,6 +75,10 @@ ImuSample ParseImu(const FieldReader& f) {
 EurocImageRow ParseImage(const FieldReader& f) {
   EurocImageRow row{.t_ns = f.TimestampNs(0), .filename = f.String(1)};
   if (row.filename.empty()) f.Fail(1, "empty image file name");
+  if (std::any_of(row.filename.begin(), row.filename.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
+    f.Fail(1, "image file name holds control characters");
+  }
   if (row.filename.find("..") != std::string::npos || row.filename.front() == '/') {
     f.Fail(1, fmt::format("image file name '{}' leaves the data/ folder", row.filename));
   }

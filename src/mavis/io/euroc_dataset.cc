@@ -90,7 +90,8 @@ void ReadCameraStream(const EurocSensorYaml& sensor, const fs::path& dir,
   const std::vector<EurocImageRow> rows = ReadEurocImageCsv(stream.csv, log, &lines);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     fs::path image = dir / "data" / rows[i].filename;
-    if (Exists(image)) {
+    std::error_code ec;
+    if (fs::is_regular_file(image, ec)) {
       stream.frames.push_back({rows[i].t_ns, std::move(image)});
       stream.csv_lines.push_back(lines[i]);
       continue;

@@ -112,7 +112,13 @@ EurocDescription DescribeEurocDataset(const EurocDataset& dataset, double gap_pe
 }
 
 EurocDescription DescribeEurocDataset(const std::filesystem::path& path, double gap_periods) {
-  return DescribeEurocDataset(ReadEurocDataset(path), gap_periods);
+  // Read through a log rather than ReadEurocDataset(path): the warnings are part of the
+  // description, and logging them too would print them twice.
+  IssueLog log(IssueLog::Mode::kThrowOnError);
+  EurocDataset dataset = ReadEurocDataset(path, EurocReaderOptions{}, log);
+  log.AddSuppressedSummaries();
+  dataset.warnings = log.issues();
+  return DescribeEurocDataset(dataset, gap_periods);
 }
 
 std::string EurocDescription::ToText() const {

@@ -1,5 +1,6 @@
 #include "mavis/io/euroc_writer.h"
 
+#include <fstream>
 #include <system_error>
 #include <variant>
 

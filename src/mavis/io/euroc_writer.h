@@ -10,7 +10,6 @@
 // export a long run frame by frame.
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>

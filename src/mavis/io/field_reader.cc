@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -10,6 +11,9 @@
 namespace mavis {
 
 namespace {
+
+// GCC and Clang both have a 128-bit integer; __extension__ keeps -Wpedantic quiet about it.
+__extension__ using Int128 = __int128;
 
 std::string_view Trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r\n");
@@ -98,26 +102,63 @@ std::int64_t FieldReader::Int64(std::size_t i) const {
 Timestamp FieldReader::SecondsAsNs(std::size_t i) const {
   CheckIndex(i);
   const std::string& s = fields_[i];
-  // Exponent forms ("1.0e+00", KITTI times.txt) go through a double: they are small numbers.
-  if (s.find_first_of("eE") != std::string::npos) return FromSeconds(Double(i));
-  const bool negative = !s.empty() && s.front() == '-';
-  const std::string_view body = std::string_view(s).substr(negative ? 1 : 0);
+  // Parsed digit by digit, never through a double: a 19-digit EuRoC stamp written as seconds
+  // (plain "1403715273.262142976" or exponent form "1.403715273262142976e+09") comes back exact.
+  std::string_view body = s;
+  const bool negative = !body.empty() && body.front() == '-';
+  if (!body.empty() && (body.front() == '-' || body.front() == '+')) body.remove_prefix(1);
+  int exponent = 0;
+  if (const auto e = body.find_first_of("eE"); e != std::string_view::npos) {
+    const std::string_view exp_text = body.substr(e + 1);
+    const char* first = exp_text.data();
+    if (!exp_text.empty() && exp_text.front() == '+') ++first;
+    const auto [ptr, ec] = std::from_chars(first, exp_text.data() + exp_text.size(), exponent);
+    if (exp_text.empty() || ec != std::errc() || ptr != exp_text.data() + exp_text.size()) {
+      Fail(i, fmt::format("'{}' is not a time in seconds", s));
+    }
+    body = body.substr(0, e);
+  }
   const auto dot = body.find('.');
   const std::string_view whole = body.substr(0, dot);
-  const std::string_view frac = dot == std::string_view::npos ? std::string_view{} : body.substr(dot + 1);
+  const std::string_view frac =
+      dot == std::string_view::npos ? std::string_view{} : body.substr(dot + 1);
   auto all_digits = [](std::string_view v) {
     return v.find_first_not_of("0123456789") == std::string_view::npos;
   };
   if ((whole.empty() && frac.empty()) || !all_digits(whole) || !all_digits(frac) ||
-      whole.size() > 10) {
+      exponent < -30 || exponent > 30) {
     Fail(i, fmt::format("'{}' is not a time in seconds", s));
   }
-  std::int64_t seconds = 0;
-  if (!whole.empty()) std::from_chars(whole.data(), whole.data() + whole.size(), seconds);
-  std::int64_t nanos = 0;
-  for (std::size_t k = 0; k < 9; ++k) nanos = nanos * 10 + (k < frac.size() ? frac[k] - '0' : 0);
-  if (frac.size() > 9 && frac[9] >= '5') ++nanos;  // round to the nearest nanosecond
-  const std::int64_t total = seconds * kNanosecondsPerSecond + nanos;
+  // value = digits * 10^(exponent - frac.size()) s = digits * 10^shift ns.
+  Int128 digits = 0;
+  int dropped = 0;  // digits beyond what an int128 needs; they only affect rounding below 1 ns
+  bool round_up = false;
+  for (const std::string_view part : {whole, frac}) {
+    for (const char c : part) {
+      if (digits < static_cast<Int128>(1e30)) {
+        digits = digits * 10 + (c - '0');
+      } else {
+        if (dropped == 0) round_up = c >= '5';
+        ++dropped;
+      }
+    }
+  }
+  int shift = 9 + exponent - static_cast<int>(frac.size()) + dropped;
+  for (; shift > 0; --shift) {
+    digits *= 10;
+    if (digits > static_cast<Int128>(std::numeric_limits<std::int64_t>::max())) {
+      Fail(i, fmt::format("'{}' is out of range for a nanosecond timestamp", s));
+    }
+  }
+  for (; shift < 0; ++shift) {
+    round_up = digits % 10 >= 5;
+    digits /= 10;
+  }
+  if (round_up) ++digits;  // to the nearest nanosecond
+  if (digits > static_cast<Int128>(std::numeric_limits<std::int64_t>::max())) {
+    Fail(i, fmt::format("'{}' is out of range for a nanosecond timestamp", s));
+  }
+  const auto total = static_cast<std::int64_t>(digits);
   return negative ? -total : total;
 }
 

@@ -147,7 +147,9 @@ std::vector<int> ListFrameIndices(const std::filesystem::path& folder) {
   std::error_code ec;
   if (!std::filesystem::is_directory(folder, ec)) throw InputError(folder, 0, "no image folder");
   std::vector<int> indices;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+  std::filesystem::directory_iterator it(folder, ec);
+  if (ec) throw InputError(folder, 0, fmt::format("cannot list the folder: {}", ec.message()));
+  for (const auto& entry : it) {
     const std::string name = entry.path().filename().string();
     if (name.size() != 10 || name.substr(6) != ".png") continue;
     if (!std::all_of(name.begin(), name.begin() + 6, [](char c) { return c >= '0' && c <= '9'; })) {

@@ -222,7 +222,8 @@ PlyData ReadBody(Source& src, const PlyHeader& header, const std::filesystem::pa
   for (const PlyElement& e : header.elements) {
     // Arrays are sized by what the data can hold, not by the header's claim: a corrupt count
     // then fails where the data end instead of allocating gigabytes first.
-    const std::uint64_t capacity = std::min<std::uint64_t>(e.count, src.MaxRows(e) + 1);
+    const std::uint64_t capacity =
+        e.count == 0 ? 0 : std::min<std::uint64_t>(e.count, src.MaxRows(e) + 1);
     if (&e == vertex) {
       const std::vector<PropertyPlan> plan = PlanVertex(e, capacity, path, &data.cloud);
       ReadVertices(src, e, plan, &data.cloud);

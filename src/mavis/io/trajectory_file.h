@@ -24,14 +24,16 @@ TrajectoryFormat ParseTrajectoryFormat(const std::string& name);
 struct TrajectoryFileInfo {
   Trajectory trajectory;
   TrajectoryFormat format = TrajectoryFormat::kAuto;  // the format actually read, never kAuto
-  std::string note;  // set when stamps were made up: KITTI poses without a times file
+  std::string note;  // set when KITTI stamps were made up (no times file) or the times file was
+                     // longer than the poses
 };
 
 // Detects the format from the first data line when `format` is kAuto: commas and >= 8 columns
 // -> EuRoC csv; 8 whitespace-separated columns -> TUM; 12 -> KITTI. KITTI poses take their stamps
 // from `kitti_times` (times.txt, one value in seconds per line) when given, else index * 0.1 s,
 // which is logged as a warning (and returned as `note` by ReadTrajectoryFile).
-// Throws InputError "path:line: ..." on any malformed line.
+// Stamps must strictly increase (for TUM files that repeat stamps, call ReadTumTrajectory with
+// drop_duplicate_stamps). Throws InputError "path:line: ..." on any malformed line.
 TrajectoryFileInfo ReadTrajectoryFile(const std::filesystem::path& path,
                                       TrajectoryFormat format = TrajectoryFormat::kAuto,
                                       const std::filesystem::path& kitti_times = {});

@@ -33,8 +33,33 @@ void InverseToDepth(const cv::Mat& inverse, int row_begin, int row_end, cv::Mat*
   }
 }
 
-// Bilinear in 1/z where the four neighbours lie on one surface (within 5 %), nearest
-// neighbour across depth edges, so that no depth between two surfaces is invented.
+// True when 1/z is affine (one plane) over the 4 x 4 virtual pixels around cell (x0, y0): the
+// second differences along every row and column vanish, up to float rounding. Planes seen at
+// grazing angles change 1/z by large ratios from pixel to pixel, but stay affine.
+bool AffineAround(const cv::Mat& inverse, int x0, int y0) {
+  if (x0 < 1 || y0 < 1 || x0 + 2 >= inverse.cols || y0 + 2 >= inverse.rows) return false;
+  float v[4][4];
+  float scale = 0.0f;
+  for (int j = 0; j < 4; ++j) {
+    for (int i = 0; i < 4; ++i) {
+      v[j][i] = inverse.at<float>(y0 - 1 + j, x0 - 1 + i);
+      if (v[j][i] <= 0.0f) return false;
+      scale = std::max(scale, v[j][i]);
+    }
+  }
+  const float tolerance = 1e-4f * scale;
+  for (int k = 0; k < 4; ++k) {
+    for (int m = 0; m < 2; ++m) {
+      if (std::abs(v[k][m] - 2 * v[k][m + 1] + v[k][m + 2]) > tolerance) return false;
+      if (std::abs(v[m][k] - 2 * v[m + 1][k] + v[m + 2][k]) > tolerance) return false;
+    }
+  }
+  return true;
+}
+
+// Bilinear in 1/z (exact on planes) where the neighbours lie on one surface: within 1 %, or on
+// one plane. Across depth edges the nearest virtual pixel, so no depth between two surfaces is
+// invented.
 void RemapDepth(const cv::Mat& inverse, const cv::Mat& map_x, const cv::Mat& map_y, int row_begin,
                 int row_end, cv::Mat* depth) {
   const int w = inverse.cols;
@@ -57,7 +82,7 @@ void RemapDepth(const cv::Mat& inverse, const cv::Mat& map_x, const cv::Mat& map
       const float lo = std::min({a, b, c, d});
       const float hi = std::max({a, b, c, d});
       float value;
-      if (lo > 0.0f && hi <= 1.05f * lo) {
+      if (lo > 0.0f && (hi <= 1.01f * lo || AffineAround(inverse, x0, y0))) {
         value = (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
       } else {
         value = inverse.at<float>(y0 + (fy >= 0.5f ? 1 : 0), x0 + (fx >= 0.5f ? 1 : 0));

@@ -108,7 +108,7 @@ QuadrotorParams ArDrone2() {
   p.command_latency_s = 0.100;  // the thesis' assumed control delay
   // An attitude loop of ~0.1 s lag reproduces phi' = c3 (c4 u - phi) with c3 = 10 1/s; the
   // yaw-rate loop of ~0.1 s reproduces psi'' = c5 (c6 u - psi') with c5 = 10 1/s.
-  p.gains.roll_pitch_bandwidth_rad_s = 20.0;
+  p.gains.roll_pitch_bandwidth_rad_s = 28.0;
   p.gains.yaw_bandwidth_rad_s = 8.0;
   p.gains.vertical_speed_gain = 1.4;          // c7
   p.limits.max_tilt_rad = 35.0 * kDeg;        // c4 = 35 deg per unit command

@@ -351,8 +351,8 @@ Scene MakeStructureScene(const SceneGeneratorOptions& options) {
   const double cx = rng.Uniform(-2.5, 2.5);
   const double cy = -1.2;
   const double roof_z = wz + ridge - std::abs(cy) * std::tan(pitch);
-  b.AddMesh("structure/chimney", MakeBox({0.6, 0.6, 1.6}, chimney.uv), chimney.material,
-            SE3d(SO3d(), Eigen::Vector3d(cx, cy, roof_z + 0.4)));
+  b.AddMesh("structure/chimney", MakeBox({0.6, 0.6, 2.0}, chimney.uv), chimney.material,
+            SE3d(SO3d(), Eigen::Vector3d(cx, cy, roof_z + 0.6)));
   // A door and windows, flush with the walls, give the facades some large-scale structure.
   const Surface wood = AddSurfaceMaterial(&b, "door", TextureKind::kWood, {1, 2.1}, 256 * s,
                                           seeds.Next(), {0.7f, 0.6f, 0.5f});

@@ -255,8 +255,8 @@ Scene ParseSceneYaml(const std::string& text, const std::filesystem::path& path)
       const bool moving = r.Bool(m, "moving", false);
       const std::string primitive = r.String(m, "primitive", fmt::format("mesh '{}'", name));
       const auto positive_vector = [&](int n) {
-        const Eigen::VectorXd s =
-            r.Vector(r.Required(m, "size", primitive), "size", n, Eigen::VectorXd());
+        r.Required(m, "size", primitive);
+        const Eigen::VectorXd s = r.Vector(m, "size", n, Eigen::VectorXd());
         if (s.minCoeff() <= 0) r.Fail(m["size"], "'size' must be positive");
         return s;
       };

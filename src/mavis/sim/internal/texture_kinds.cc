@@ -59,7 +59,7 @@ cv::Mat BakeNoiseTexture(const TextureCanvas& c, Rng& rng) {
   const int w = c.width_px;
   const int h = c.height_px;
   const double largest = std::min(w, h) / 4.0;
-  const cv::Mat value = Detail(c, largest, rng, 0.7);
+  const cv::Mat value = Detail(c, largest, rng, 0.85);
   FractalNoiseOptions go;
   go.largest_cell_px = std::max(4.0, largest / 2.0);
   go.smallest_cell_px = 4.0;
@@ -77,7 +77,7 @@ cv::Mat BakeNoiseTexture(const TextureCanvas& c, Rng& rng) {
       const float t = Clamp01(0.5f + 0.35f * g[x] + 0.3f * m[x]);
       const Rgb col = {c1[0] + t * (c2[0] - c1[0]), c1[1] + t * (c2[1] - c1[1]),
                        c1[2] + t * (c2[2] - c1[2])};
-      out.Set(x, y, col, 1.0f + 0.3f * v[x]);
+      out.Set(x, y, col, 1.0f + 0.4f * v[x]);
     }
   }
   return out.Bgr();
@@ -258,10 +258,21 @@ cv::Mat BakePosterTexture(const TextureCanvas& c, Rng& rng) {
     return cv::Scalar(rng.Uniform(lo, hi), rng.Uniform(lo, hi), rng.Uniform(lo, hi));
   };
   cv::Mat img(h, w, CV_8UC3, colour(215, 245));
-  // Large shapes first, small ones over them: corners of every size.
-  const int num_shapes = static_cast<int>(rng.UniformInt(8, 16));
+  // "Photos": rectangles of colourful multi-scale noise.
+  const int photos = static_cast<int>(rng.UniformInt(1, 2));
+  for (int i = 0; i < photos; ++i) {
+    const int pw = std::max(8, static_cast<int>(w * rng.Uniform(0.25, 0.45)));
+    const int ph = std::max(8, static_cast<int>(h * rng.Uniform(0.25, 0.45)));
+    const TextureCanvas pc{pw, ph, c.texels_per_metre};
+    const cv::Mat photo = BakeNoiseTexture(pc, rng);
+    const int x0 = static_cast<int>(rng.Uniform(0, w - pw));
+    const int y0 = static_cast<int>(rng.Uniform(0, h - ph));
+    photo.copyTo(img(cv::Rect(x0, y0, pw, ph)));
+  }
+  // Shapes from large to small (log-uniform sizes): corners of every size.
+  const int num_shapes = static_cast<int>(rng.UniformInt(20, 40));
   for (int i = 0; i < num_shapes; ++i) {
-    const double size = s * rng.Uniform(0.05, 0.4) * (i < 4 ? 1.0 : 0.4);
+    const double size = s * std::exp(rng.Uniform(std::log(0.015), std::log(0.3)));
     const cv::Point centre(static_cast<int>(rng.Uniform(0, w)),
                            static_cast<int>(rng.Uniform(0, h)));
     const cv::Scalar col = colour(20, 235);
@@ -300,7 +311,7 @@ cv::Mat BakePosterTexture(const TextureCanvas& c, Rng& rng) {
     }
   };
   text_block(0.08 * w, 0.05 * h, 0.92 * w, 0.05 * h + 0.09 * s, std::max(3.0, 0.045 * s));
-  const int blocks = static_cast<int>(rng.UniformInt(2, 4));
+  const int blocks = static_cast<int>(rng.UniformInt(4, 7));
   for (int b = 0; b < blocks; ++b) {
     const double x0 = rng.Uniform(0.05, 0.5) * w;
     const double y0 = rng.Uniform(0.2, 0.75) * h;
@@ -308,9 +319,9 @@ cv::Mat BakePosterTexture(const TextureCanvas& c, Rng& rng) {
                std::min(0.95 * h, y0 + rng.Uniform(0.1, 0.3) * h), std::max(2.0, 0.012 * s));
   }
   // Paper grain and printing noise keep flat areas from being featureless.
-  const cv::Mat grain = Detail(c, s / 8.0, rng, 0.7);
+  const cv::Mat grain = Detail(c, s / 32.0, rng, 0.8);
   cv::Mat shade;
-  grain.convertTo(shade, CV_32F, 0.05, 1.0);
+  grain.convertTo(shade, CV_32F, 0.08, 1.0);
   cv::Mat f;
   img.convertTo(f, CV_32FC3);
   cv::Mat shade3;
