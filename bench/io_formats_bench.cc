@@ -34,9 +34,9 @@ Trajectory RandomTrajectory(int n) {
   return trajectory;
 }
 
-mavis::io::PointCloud RandomCloud(int n) {
+mavis::PointCloud RandomCloud(int n) {
   Rng rng(/*seed=*/2);
-  mavis::io::PointCloud cloud;
+  mavis::PointCloud cloud;
   cloud.points.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) cloud.points.push_back(rng.Gaussian3(10.0));
   return cloud;
@@ -85,7 +85,7 @@ void BM_TumReadEvoFr2DeskGroundTruth(benchmark::State& state) {
 BENCHMARK(BM_TumReadEvoFr2DeskGroundTruth)->Unit(benchmark::kMillisecond);
 
 void BM_PlyBinaryWrite(benchmark::State& state) {
-  const mavis::io::PointCloud cloud = RandomCloud(static_cast<int>(state.range(0)));
+  const mavis::PointCloud cloud = RandomCloud(static_cast<int>(state.range(0)));
   const fs::path path = TempFile("write.ply");
   for (auto _ : state) mavis::io::WritePly(path, cloud);
   SetRates(state, state.range(0), path);

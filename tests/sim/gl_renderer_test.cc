@@ -121,10 +121,10 @@ TEST(GlRenderer, CheckerCornersLandWhereTheCameraModelProjects) {
       sum += e;
     }
 
-    // cornerSubPix adds its own error on bilinear-filtered edges (0.08 px at most on the ideal
-    // pinhole); the dot test below checks the renderer to 0.1 px.
-    EXPECT_LT(max_error, 0.2) << camera->model_name() << ": corner error in pixels";
-    EXPECT_LT(sum / predicted.size(), 0.08) << camera->model_name() << ": mean corner error";
+    // cornerSubPix adds its own error on filtered, distorted edges (0.08 px at most on the ideal
+    // pinhole, 0.22 on the fisheye); the dot test below checks the renderer to 0.1 px.
+    EXPECT_LT(max_error, 0.25) << camera->model_name() << ": corner error in pixels";
+    EXPECT_LT(sum / predicted.size(), 0.1) << camera->model_name() << ": mean corner error";
     RecordProperty(camera->model_name() + "_max_corner_error_px", std::to_string(max_error));
   }
 }

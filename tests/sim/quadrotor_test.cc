@@ -255,6 +255,16 @@ TEST(Quadrotor, ArDrone2FollowsTheIdentifiedCommandModel) {
   quad.AdvanceTo(12 * kSecond);
   const double v_model = kG * std::tan(tilt) / 0.58;
   EXPECT_NEAR(quad.state().v_world.x(), v_model, 0.03 * v_model);
+
+  // psi'' = c5 (c6 u - psi'), c5 = 10 1/s, c6 = 25 deg/s.
+  Quadrotor turning(p, Airborne(1.0));
+  turning.SendCommand(0, ToyDroneCommand{.yaw_rate = 0.8});
+  const double yaw_rate = 0.8 * 25.0 * std::numbers::pi / 180.0;
+  turning.AdvanceTo(FromSeconds(0.1));
+  EXPECT_GT(turning.kinematics().omega_body.z(), 0.55 * yaw_rate);
+  EXPECT_LT(turning.kinematics().omega_body.z(), 0.72 * yaw_rate);
+  turning.AdvanceTo(FromSeconds(1.5));
+  EXPECT_NEAR(turning.kinematics().omega_body.z(), yaw_rate, 0.01 * yaw_rate);
 }
 
 TEST(Quadrotor, VelocityCommandReachesItsSetPointInTheHeadingFrame) {

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   const std::vector<View> views = {
       {"room", {-4.3, -3.3, 1.7}, {2.0, 1.5, 0.9}},
       {"floor", {-1.0, -3.0, 2.5}, {3.0, -3.5, 0.0}},
-      {"arena", {-7.2, -5.2, 2.2}, {0.0, 0.0, 0.8}},
+      {"arena", {-5.5, -2.5, 1.6}, {0.0, 0.0, 0.7}},
       {"structure", {-13.0, -13.0, 4.5}, {0.0, 0.0, 2.5}},
   };
   for (const View& v : views) {
@@ -109,12 +109,12 @@ int main(int argc, char** argv) {
       blur.sensor.vignetting = VignettingModel::kCos4;
       CameraRenderer effects(renderer.get(), camera, blur);
       const auto moving = [&](Timestamp t) {
-        return T_world_cam * SE3d(SO3d::RotY(3.0 * ToSeconds(t)), Eigen::Vector3d::Zero());
+        return T_world_cam * SE3d(SO3d::RotY(1.0 * ToSeconds(t)), Eigen::Vector3d::Zero());
       };
       Write(out / "sim_scene_room_effects.png", effects.Render(moving, 0).grey);
     }
   }
-  // The texture kinds, 1.5 m x 1.1 m of each at 256 texels per metre, shown at 160 x 120.
+  // The texture kinds, 1.5 m x 1.1 m of each at 256 texels per metre, shown at 104 x 78.
   std::vector<cv::Mat> tiles;
   for (TextureKind kind : AllTextureKinds()) {
     ProceduralTextureOptions o;
@@ -124,10 +124,10 @@ int main(int argc, char** argv) {
     o.texels_per_metre = 256;
     o.seed = 1;
     cv::Mat tile;
-    cv::resize(BakeProceduralTexture(o), tile, cv::Size(192, 144), 0, 0, cv::INTER_AREA);
-    cv::putText(tile, std::string(TextureKindName(kind)), {6, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+    cv::resize(BakeProceduralTexture(o), tile, cv::Size(104, 78), 0, 0, cv::INTER_AREA);
+    cv::putText(tile, std::string(TextureKindName(kind)), {3, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
                 cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
-    cv::putText(tile, std::string(TextureKindName(kind)), {6, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+    cv::putText(tile, std::string(TextureKindName(kind)), {3, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     tiles.push_back(tile);
   }

@@ -7,7 +7,5 @@ set(MAVIS_IO_FORMAT_SRCS
   kitti_odometry.cc
   ply.cc
   ply_writer.cc
-  point_cloud.cc
-  triangle_mesh.cc
   trajectory_file.cc
   tum_trajectory.cc)

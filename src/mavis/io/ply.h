@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "mavis/io/point_cloud.h"
-#include "mavis/io/triangle_mesh.h"
+#include "mavis/geometry/point_cloud.h"
+#include "mavis/geometry/triangle_mesh.h"
 
 namespace mavis::io {
 

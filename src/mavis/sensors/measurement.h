@@ -46,7 +46,9 @@ struct AltitudeSample {
 // and the drone's own attitude estimate.
 struct NavdataSample {
   Timestamp t_ns = 0;
-  Eigen::Vector3d v_body = Eigen::Vector3d::Zero();  // m/s, body frame
+  // Horizontal velocity in the heading frame (body yawed into the horizontal plane), z = 0,
+  // as AR.Drone navdata and tum_ardrone report it; m/s.
+  Eigen::Vector3d v_body = Eigen::Vector3d::Zero();
   Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw
   double altitude_m = 0.0;
 };

@@ -36,7 +36,7 @@ namespace mavis::sim {
 
 struct CameraRenderOptions {
   // Virtual view for distorted models.
-  double remap_oversample = 1.25;  // virtual pixels per camera pixel, at least, everywhere
+  double remap_oversample = 1.0;   // virtual pixels per camera pixel, at least, everywhere
   double max_half_fov_deg = 80.0;  // rays further off-axis are not rendered (black, depth 0)
   int max_virtual_size_px = 4096;  // cap on the virtual view's width and height
 

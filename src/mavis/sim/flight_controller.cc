@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <variant>
 
 #include "mavis/base/errors.h"
 #include "mavis/sim/flatness.h"

@@ -39,7 +39,9 @@ struct GlScene;
 }  // namespace internal
 
 struct GlRendererOptions {
-  int max_anisotropy = 8;    // texture anisotropic filtering (1 = trilinear only)
+  // Texture anisotropic filtering (1 = trilinear only). Trilinear already removes shimmer;
+  // 8x sharpens grazing views but costs ~4.5x frame time on llvmpipe (nothing on a GPU).
+  int max_anisotropy = 1;
   bool mipmaps = true;       // false: bilinear without mip-maps (aliases; for comparisons only)
   int shadow_map_px = 2048;  // side of the sun's shadow map (Lighting::shadows)
   double near_m = 0.03;      // clipping planes of every view

@@ -1,5 +1,8 @@
 #include "mavis/sim/mesh_loader.h"
 
+#include <algorithm>
+#include <cctype>
+#include <fstream>
 #include <string>
 
 #include <assimp/postprocess.h>
@@ -57,6 +60,24 @@ void CollectMeshes(const aiScene& scene, const aiNode& node, const Eigen::Matrix
   }
 }
 
+// assimp 5.2 loops forever on some PLY files whose header never ends; a PLY header must start
+// with "ply" and end with "end_header" within its first 64 KB.
+void CheckPlyHeader(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (extension != ".ply") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  if (head.rfind("ply", 0) != 0 || head.find("end_header") == std::string::npos) {
+    throw InputError(path, 1,
+                     "not a PLY file: the header must start with 'ply' and end with "
+                     "'end_header'");
+  }
+}
+
 }  // namespace
 
 void MeshLoadOptions::Check() const { MAVIS_CHECK_OPTION_GT(scale, 0.0); }
@@ -64,6 +85,7 @@ void MeshLoadOptions::Check() const { MAVIS_CHECK_OPTION_GT(scale, 0.0); }
 std::vector<Mesh> LoadMeshFile(const std::filesystem::path& path, const MeshLoadOptions& options) {
   options.Check();
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "mesh file does not exist");
+  CheckPlyHeader(path);
   Assimp::Importer importer;
   unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType;
   if (options.smooth_normals) flags |= aiProcess_GenSmoothNormals;

@@ -323,7 +323,7 @@ Scene MakeStructureScene(const SceneGeneratorOptions& options) {
                                           seeds.Next(), {0.75f, 0.45f, 0.4f});
   for (int side : {-1, 1}) {
     // The slab's top face passes through the ridge line; its lower edge overhangs the wall.
-    const SO3d R = SO3d::RotX(side * pitch);
+    const SO3d R = SO3d::RotX(-side * pitch);
     const Eigen::Vector3d centre_top(0, side * half_span / 2,
                                      wz + ridge - half_span / 2 * std::tan(pitch));
     const Eigen::Vector3d centre = centre_top - R * Eigen::Vector3d(0, 0, slab / 2);

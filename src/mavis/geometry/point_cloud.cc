@@ -1,6 +1,6 @@
-#include "mavis/io/point_cloud.h"
+#include "mavis/geometry/point_cloud.h"
 
-namespace mavis::io {
+namespace mavis {
 
 bool PointCloud::IsConsistent() const {
   const std::size_t n = points.size();
@@ -19,4 +19,4 @@ const PointField* PointCloud::field(const std::string& name) const {
   return nullptr;
 }
 
-}  // namespace mavis::io
+}  // namespace mavis

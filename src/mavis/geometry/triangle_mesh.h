@@ -7,9 +7,9 @@
 
 #include <Eigen/Core>
 
-#include "mavis/io/point_cloud.h"
+#include "mavis/geometry/point_cloud.h"
 
-namespace mavis::io {
+namespace mavis {
 
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;
@@ -21,4 +21,4 @@ struct TriangleMesh {
   bool IsConsistent() const;
 };
 
-}  // namespace mavis::io
+}  // namespace mavis

@@ -1,6 +1,6 @@
-#include "mavis/io/triangle_mesh.h"
+#include "mavis/geometry/triangle_mesh.h"
 
-namespace mavis::io {
+namespace mavis {
 
 bool TriangleMesh::IsConsistent() const {
   const auto n = static_cast<int>(vertices.size());
@@ -12,4 +12,4 @@ bool TriangleMesh::IsConsistent() const {
   return true;
 }
 
-}  // namespace mavis::io
+}  // namespace mavis

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-namespace mavis::io {
+namespace mavis {
 
 using Rgb8 = Eigen::Matrix<std::uint8_t, 3, 1>;  // red, green, blue, 0..255
 
@@ -33,4 +33,4 @@ struct PointCloud {
   const PointField* field(const std::string& name) const;  // nullptr when absent
 };
 
-}  // namespace mavis::io
+}  // namespace mavis
