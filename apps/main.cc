@@ -3,8 +3,8 @@
 
 #include <exception>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "commands/commands.h"
 #include "mavis/base/errors.h"

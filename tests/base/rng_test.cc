@@ -43,7 +43,7 @@ TEST(Rng, GaussianMomentsMatch) {
   }
   const double mean = sum / n;
   const double var = sum2 / n - mean * mean;
-  EXPECT_NEAR(mean, 1.5, 0.02);             // 4 standard errors: 4 * 2 / sqrt(n) = 0.018
+  EXPECT_NEAR(mean, 1.5, 0.02);  // 4 standard errors: 4 * 2 / sqrt(n) = 0.018
   EXPECT_NEAR(std::sqrt(var), 2.0, 0.015);
 }
 

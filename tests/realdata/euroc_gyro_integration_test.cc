@@ -19,8 +19,9 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 // Ground truth at `t_ns` by interpolation between the bracketing samples (20 Hz).
 GroundTruthSample InterpolateGroundTruth(const std::vector<GroundTruthSample>& gt, Timestamp t_ns) {
-  const auto it = std::lower_bound(gt.begin(), gt.end(), t_ns,
-                                   [](const GroundTruthSample& s, Timestamp t) { return s.t_ns < t; });
+  const auto it =
+      std::lower_bound(gt.begin(), gt.end(), t_ns,
+                       [](const GroundTruthSample& s, Timestamp t) { return s.t_ns < t; });
   if (it == gt.begin()) return gt.front();
   if (it == gt.end()) return gt.back();
   const GroundTruthSample& b = *it;
@@ -39,8 +40,7 @@ struct WindowResult {
 };
 
 WindowResult IntegrateWindow(const std::vector<ImuSample>& imu,
-                             const std::vector<GroundTruthSample>& gt, Timestamp t0,
-                             Timestamp t1) {
+                             const std::vector<GroundTruthSample>& gt, Timestamp t0, Timestamp t1) {
   SO3d R_world_body = InterpolateGroundTruth(gt, t0).T_world_body.rotation();
   auto it = std::lower_bound(imu.begin(), imu.end(), t0,
                              [](const ImuSample& s, Timestamp t) { return s.t_ns < t; });
@@ -106,7 +106,8 @@ TEST(EurocGyro, IntegrationWithoutBiasCorrectionDrifts) {
       io::ReadEurocGroundTruthCsv(dir / "groundtruth_openvins" / "V1_01_easy.csv");
   for (GroundTruthSample& s : gt) s.gyro_bias.setZero();
   const Timestamp t0 = std::max(dataset.imus[0].samples.front().t_ns, gt.front().t_ns);
-  const WindowResult r = IntegrateWindow(dataset.imus[0].samples, gt, t0, t0 + 10 * kNanosecondsPerSecond);
+  const WindowResult r =
+      IntegrateWindow(dataset.imus[0].samples, gt, t0, t0 + 10 * kNanosecondsPerSecond);
   EXPECT_GT(r.error_deg, 20.0);
 }
 

@@ -32,8 +32,7 @@ TEST(EurocStereo, TrackedFeaturesSatisfyEpipolarConstraint) {
   ASSERT_NE(cam0, nullptr);
   ASSERT_NE(cam1, nullptr);
 
-  const SE3d T_cam0_cam1 =
-      cam0->calibration.T_body_cam.inverse() * cam1->calibration.T_body_cam;
+  const SE3d T_cam0_cam1 = cam0->calibration.T_body_cam.inverse() * cam1->calibration.T_body_cam;
   // The VI-sensor baseline is about 11 cm along x.
   EXPECT_NEAR(T_cam0_cam1.translation().norm(), 0.110, 0.005);
   const Eigen::Matrix3d E = SO3d::Hat(T_cam0_cam1.translation()) * T_cam0_cam1.rotation().matrix();

@@ -7,8 +7,8 @@
 #include <string>
 #include <string_view>
 
-#include <Eigen/Core>
 #include <gmock/gmock.h>
+#include <Eigen/Core>
 
 #include "mavis/base/rng.h"
 #include "mavis/geometry/se3.h"

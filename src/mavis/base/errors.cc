@@ -19,15 +19,15 @@ namespace internal {
 
 void ThrowCheckFailure(const char* file, int line, const char* condition,
                        const std::string& message) {
-  throw std::logic_error(message.empty()
-                             ? fmt::format("{}:{}: check failed: {}", file, line, condition)
-                             : fmt::format("{}:{}: check failed: {}: {}", file, line, condition,
-                                           message));
+  throw std::logic_error(
+      message.empty() ? fmt::format("{}:{}: check failed: {}", file, line, condition)
+                      : fmt::format("{}:{}: check failed: {}: {}", file, line, condition, message));
 }
 
 void ThrowInvalidOption(const char* name, const std::string& value, const char* op,
                         const std::string& bound) {
-  throw InvalidOptions(fmt::format("invalid option: {} = {}, must be {} {}", name, value, op, bound));
+  throw InvalidOptions(
+      fmt::format("invalid option: {} = {}, must be {} {}", name, value, op, bound));
 }
 
 }  // namespace internal

@@ -63,16 +63,16 @@ std::string CheckMessage(fmt::format_string<Args...> format, Args&&... args) {
   do {                                                                                    \
     if (!(condition)) [[unlikely]] {                                                      \
       ::mavis::internal::ThrowCheckFailure(__FILE__, __LINE__, #condition,                \
-                                           ::mavis::internal::CheckMessage(__VA_ARGS__));  \
+                                           ::mavis::internal::CheckMessage(__VA_ARGS__)); \
     }                                                                                     \
   } while (false)
 
-#define MAVIS_INTERNAL_CHECK_OPTION(field, op, bound)                                        \
-  do {                                                                                       \
-    if (!((field)op(bound))) {                                                               \
-      ::mavis::internal::ThrowInvalidOption(#field, ::fmt::format("{}", field), #op,         \
-                                            ::fmt::format("{}", bound));                     \
-    }                                                                                        \
+#define MAVIS_INTERNAL_CHECK_OPTION(field, op, bound)                                \
+  do {                                                                               \
+    if (!((field)op(bound))) {                                                       \
+      ::mavis::internal::ThrowInvalidOption(#field, ::fmt::format("{}", field), #op, \
+                                            ::fmt::format("{}", bound));             \
+    }                                                                                \
   } while (false)
 
 // Options checks: "invalid option: max_features = 0, must be > 0".

@@ -12,9 +12,10 @@ namespace mavis {
 void SetupLogging(std::string_view level) {
   const spdlog::level::level_enum parsed = spdlog::level::from_str(std::string(level));
   if (parsed == spdlog::level::off && level != "off") {
-    throw InvalidOptions(fmt::format("invalid option: log level '{}', must be one of trace, debug, "
-                                     "info, warn, error, off",
-                                     level));
+    throw InvalidOptions(
+        fmt::format("invalid option: log level '{}', must be one of trace, debug, "
+                    "info, warn, error, off",
+                    level));
   }
   // Dropping first makes a second call (tests, repeated CLI runs in one process) safe.
   spdlog::drop("mavis");

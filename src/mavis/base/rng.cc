@@ -41,8 +41,8 @@ std::int64_t Rng::UniformInt(std::int64_t lo, std::int64_t hi) {
   const std::uint64_t span = static_cast<std::uint64_t>(hi - lo) + 1;
   if (span == 0) return static_cast<std::int64_t>(NextU64());  // the full 64-bit range
   // Rejection sampling removes the modulo bias.
-  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
-                              std::numeric_limits<std::uint64_t>::max() % span;
+  const std::uint64_t limit =
+      std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % span;
   std::uint64_t r = NextU64();
   while (r >= limit) r = NextU64();
   return lo + static_cast<std::int64_t>(r % span);

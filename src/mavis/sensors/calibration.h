@@ -14,10 +14,10 @@ namespace mavis {
 
 // Continuous-time IMU noise, Kalibr/EuRoC units.
 struct ImuNoise {
-  double gyro_noise_density = 1.6968e-4;   // rad/s/sqrt(Hz)
-  double gyro_random_walk = 1.9393e-5;     // rad/s^2/sqrt(Hz)
-  double accel_noise_density = 2.0e-3;     // m/s^2/sqrt(Hz)
-  double accel_random_walk = 3.0e-3;       // m/s^3/sqrt(Hz)
+  double gyro_noise_density = 1.6968e-4;  // rad/s/sqrt(Hz)
+  double gyro_random_walk = 1.9393e-5;    // rad/s^2/sqrt(Hz)
+  double accel_noise_density = 2.0e-3;    // m/s^2/sqrt(Hz)
+  double accel_random_walk = 3.0e-3;      // m/s^3/sqrt(Hz)
 
   // Discrete-time standard deviations for samples at rate_hz: sigma_d = sigma_c * sqrt(rate).
   double GyroSigma(double rate_hz) const;

@@ -18,7 +18,7 @@ namespace mavis {
 
 // One camera image. `image` is 8-bit grey (CV_8UC1) unless a producer documents otherwise.
 struct ImageFrame {
-  Timestamp t_ns = 0;  // mid-exposure time
+  Timestamp t_ns = 0;    // mid-exposure time
   int camera_index = 0;  // 0 for cam0, 1 for cam1, ...
   cv::Mat image;
 };
@@ -58,12 +58,12 @@ struct GroundTruthSample {
   Timestamp t_ns = 0;
   SE3d T_world_body;
   Eigen::Vector3d v_world_body = Eigen::Vector3d::Zero();  // m/s, in world
-  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();      // rad/s
-  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();     // m/s^2
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();     // rad/s
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();    // m/s^2
 };
 
-using Measurement = std::variant<ImageFrame, ImuSample, RangeSample, AltitudeSample,
-                                 NavdataSample, GroundTruthSample>;
+using Measurement = std::variant<ImageFrame, ImuSample, RangeSample, AltitudeSample, NavdataSample,
+                                 GroundTruthSample>;
 
 inline Timestamp TimestampOf(const Measurement& m) {
   return std::visit([](const auto& x) { return x.t_ns; }, m);
