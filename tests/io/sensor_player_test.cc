@@ -5,6 +5,7 @@
 #include <memory>
 #include <variant>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -25,6 +26,7 @@ using ::testing::ThrowsMessage;
 char Code(const Measurement& m) {
   if (std::holds_alternative<ImuSample>(m)) return 'i';
   if (std::holds_alternative<GroundTruthSample>(m)) return 'g';
+  if (std::holds_alternative<PositionSample>(m)) return 'p';
   if (const auto* f = std::get_if<ImageFrame>(&m)) return static_cast<char>('0' + f->camera_index);
   return '?';
 }
@@ -69,6 +71,32 @@ TEST(SensorPlayer, MergesAllStreamsInTimeOrderWithImuFirstAtTies) {
   }
   EXPECT_EQ(frames, 20);
   EXPECT_FALSE(player.Next().has_value());
+}
+
+TEST(SensorPlayer, PlaysLeicaPositionFixesInOrder) {
+  const fs::path dir = testing::WriteSmallEuroc(TestTempDir() / "leica", {.num_frames = 2});
+  testing::WriteText(dir / "mav0" / "leica0" / "sensor.yaml",
+                     "sensor_type: position\nT_BS:\n  cols: 4\n  rows: 4\n  data: [1, 0, 0, 0.1, "
+                     "0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\nrate_hz: 20\n");
+  // Fixes at t0 (ties with IMU and cameras) and t0 + 2 ms.
+  testing::WriteText(dir / "mav0" / "leica0" / "data.csv",
+                     fmt::format("#timestamp,x,y,z\n{},1,2,3\n{},1.5,2,3\n", testing::kT0,
+                                 testing::kT0 + 2'000'000));
+  const auto dataset = std::make_shared<const EurocDataset>(ReadEurocDataset(dir));
+  ASSERT_EQ(dataset->positions.size(), 1u);
+  SensorPlayer player(dataset);
+  const std::vector<Measurement> all = PlayAll(player);
+  std::string head;
+  for (int i = 0; i < 6; ++i) head += Code(all[i]);
+  // t0: IMU, then the position fix, then the cameras; ground truth at t0 + 1 ms; IMU at + 5 ms.
+  EXPECT_EQ(head, "ip01gp");
+  const auto* fix = std::get_if<PositionSample>(&all[5]);
+  ASSERT_NE(fix, nullptr);
+  EXPECT_EQ(fix->t_ns, testing::kT0 + 2'000'000);
+  EXPECT_DOUBLE_EQ(fix->p_world_sensor.x(), 1.5);
+
+  SensorPlayer skipping(dataset, {.skip_streams = {"leica0"}});
+  for (const Measurement& m : PlayAll(skipping)) EXPECT_NE(Code(m), 'p');
 }
 
 TEST(SensorPlayer, StartOffsetAndStopWindow) {

@@ -33,12 +33,6 @@ struct EurocImageRow {
   std::string filename;
 };
 
-// A position fix of a tracked point (EuRoC leica0: the prism), in the tracker's world frame.
-struct PositionSample {
-  Timestamp t_ns = 0;
-  Eigen::Vector3d p_world_sensor = Eigen::Vector3d::Zero();  // m
-};
-
 std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv);
 std::vector<EurocImageRow> ReadEurocImageCsv(const std::filesystem::path& csv);
 std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& csv);

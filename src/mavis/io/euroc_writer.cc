@@ -228,6 +228,10 @@ bool EurocWriter::Write(const Measurement& m) {
     Append(FindSingle(EurocSensorKind::kGroundTruth), m);
     return true;
   }
+  if (std::holds_alternative<PositionSample>(m)) {
+    Append(FindSingle(EurocSensorKind::kPosition), m);
+    return true;
+  }
   return false;
 }
 
@@ -269,6 +273,10 @@ void EurocWriter::Append(Sensor& s, const Measurement& m) {
                          gt->v_world_body.y(), gt->v_world_body.z(), gt->gyro_bias.x(),
                          gt->gyro_bias.y(), gt->gyro_bias.z(), gt->accel_bias.x(),
                          gt->accel_bias.y(), gt->accel_bias.z());
+  } else if (const auto* position = std::get_if<PositionSample>(&m)) {
+    MAVIS_CHECK(s.kind == EurocSensorKind::kPosition, "{} is not a position sensor", s.name);
+    s.csv << fmt::format("{},{},{},{}\n", t_ns, position->p_world_sensor.x(),
+                         position->p_world_sensor.y(), position->p_world_sensor.z());
   } else {
     MAVIS_CHECK(false, "{}: EuRoC has no column layout for this measurement type", s.name);
   }
@@ -277,14 +285,7 @@ void EurocWriter::Append(Sensor& s, const Measurement& m) {
 }
 
 void EurocWriter::WritePosition(const std::string& sensor, const PositionSample& sample) {
-  Sensor& s = Find(sensor);
-  MAVIS_CHECK(s.kind == EurocSensorKind::kPosition, "{} is not a position sensor", s.name);
-  MAVIS_CHECK(!s.any || sample.t_ns > s.last_t_ns, "{}: stamp {} is not after {}", s.name,
-              sample.t_ns, s.last_t_ns);
-  s.csv << fmt::format("{},{},{},{}\n", sample.t_ns, sample.p_world_sensor.x(),
-                       sample.p_world_sensor.y(), sample.p_world_sensor.z());
-  s.any = true;
-  s.last_t_ns = sample.t_ns;
+  Append(Find(sensor), sample);
 }
 
 void EurocWriter::Close() {

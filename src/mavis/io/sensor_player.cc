@@ -46,6 +46,9 @@ SensorPlayer::SensorPlayer(std::shared_ptr<const EurocDataset> dataset,
   for (std::size_t i = 0; i < dataset_->ground_truths.size(); ++i) {
     if (played(dataset_->ground_truths[i].name)) cursors_.push_back({Kind::kGroundTruth, i});
   }
+  for (std::size_t i = 0; i < dataset_->positions.size(); ++i) {
+    if (played(dataset_->positions[i].name)) cursors_.push_back({Kind::kPosition, i});
+  }
   for (std::size_t i = 0; i < dataset_->cameras.size(); ++i) {
     if (played(dataset_->cameras[i].name)) cursors_.push_back({Kind::kCamera, i});
   }
@@ -96,6 +99,8 @@ std::size_t SensorPlayer::StreamSize(const Cursor& c) const {
       return dataset_->imus[c.stream].samples.size();
     case Kind::kGroundTruth:
       return dataset_->ground_truths[c.stream].samples.size();
+    case Kind::kPosition:
+      return dataset_->positions[c.stream].samples.size();
     case Kind::kCamera:
       return dataset_->cameras[c.stream].frames.size();
   }
@@ -108,6 +113,8 @@ Timestamp SensorPlayer::StampAt(const Cursor& c, std::size_t i) const {
       return dataset_->imus[c.stream].samples[i].t_ns;
     case Kind::kGroundTruth:
       return dataset_->ground_truths[c.stream].samples[i].t_ns;
+    case Kind::kPosition:
+      return dataset_->positions[c.stream].samples[i].t_ns;
     case Kind::kCamera:
       return dataset_->cameras[c.stream].frames[i].t_ns;
   }
@@ -117,7 +124,8 @@ Timestamp SensorPlayer::StampAt(const Cursor& c, std::size_t i) const {
 std::size_t SensorPlayer::NextCursor() const {
   std::size_t best = std::numeric_limits<std::size_t>::max();
   Timestamp best_t = 0;
-  // Cursors are in rank order (IMU, ground truth, cameras), so the first minimum wins ties.
+  // Cursors are in rank order (IMU, ground truth, positions, cameras), so the first minimum wins
+  // ties.
   for (std::size_t k = 0; k < cursors_.size(); ++k) {
     const Cursor& c = cursors_[k];
     if (c.next >= c.end) continue;
@@ -148,6 +156,9 @@ std::optional<Measurement> SensorPlayer::Next() {
       break;
     case Kind::kGroundTruth:
       m = dataset_->ground_truths[c.stream].samples[i];
+      break;
+    case Kind::kPosition:
+      m = dataset_->positions[c.stream].samples[i];
       break;
     case Kind::kCamera: {
       const EurocCameraStream& camera = dataset_->cameras[c.stream];

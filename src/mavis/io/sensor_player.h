@@ -2,10 +2,11 @@
 
 // SensorPlayer: replays the streams of an EuRoC dataset as one time-ordered Measurement stream
 // (DESIGN.md section 2), the way the simulator produces them: IMU samples, camera frames
-// (ImageFrame, image read only when the frame is emitted) and ground truth. Leica position fixes
-// have no Measurement type and are not played.
+// (ImageFrame, image read only when the frame is emitted), position fixes (leica0) and ground
+// truth.
 //
-// Order: by timestamp; at equal stamps IMU before ground truth before cameras (so an estimator
+// Order: by timestamp; at equal stamps IMU before ground truth before positions before cameras
+// (so an estimator
 // has the IMU up to a frame when the frame arrives), then by the stream's order in the dataset
 // (cam0 before cam1). The window is [start, stop): start and stop are absolute stamps or
 // offsets in seconds from the first stamp of the played streams.
@@ -55,7 +56,12 @@ class SensorPlayer {
   const EurocDataset& dataset() const { return *dataset_; }
 
  private:
-  enum class Kind { kImu = 0, kGroundTruth = 1, kCamera = 2 };  // value = rank at equal stamps
+  enum class Kind {
+    kImu = 0,
+    kGroundTruth = 1,
+    kPosition = 2,
+    kCamera = 3
+  };  // value = rank at equal stamps
   struct Cursor {
     Kind kind;
     std::size_t stream = 0;  // index into the dataset's vector of that kind

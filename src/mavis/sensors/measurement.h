@@ -53,6 +53,13 @@ struct NavdataSample {
   double altitude_m = 0.0;
 };
 
+// A position fix of a tracked point on the vehicle (EuRoC leica0: the prism), in the tracker's
+// world frame.
+struct PositionSample {
+  Timestamp t_ns = 0;
+  Eigen::Vector3d p_world_sensor = Eigen::Vector3d::Zero();  // m
+};
+
 // Ground truth of the body (IMU) frame, as EuRoC's state_groundtruth_estimate0.
 struct GroundTruthSample {
   Timestamp t_ns = 0;
@@ -63,7 +70,7 @@ struct GroundTruthSample {
 };
 
 using Measurement = std::variant<ImageFrame, ImuSample, RangeSample, AltitudeSample, NavdataSample,
-                                 GroundTruthSample>;
+                                 PositionSample, GroundTruthSample>;
 
 inline Timestamp TimestampOf(const Measurement& m) {
   return std::visit([](const auto& x) { return x.t_ns; }, m);
