@@ -50,6 +50,12 @@ endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/src/mavis/eval/CMakeLists.txt)
   add_subdirectory(src/mavis/eval)
 endif()
+# The estimator group (DESIGN.md section 1) and the pipelines that wire it to sources.
+foreach(module vo fusion control pipelines)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/mavis/${module}/CMakeLists.txt)
+    add_subdirectory(src/mavis/${module})
+  endif()
+endforeach()
 if(EXISTS ${PROJECT_SOURCE_DIR}/apps/commands/eval_command.cc AND
    EXISTS ${PROJECT_SOURCE_DIR}/apps/commands/dataset_command.cc AND
    EXISTS ${PROJECT_SOURCE_DIR}/apps/commands/demo_command.cc)

@@ -20,6 +20,15 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&log_level] { mavis::SetupLogging(log_level); });
 
   mavis::apps::RegisterDemoCommand(app);  // one line per subcommand, in --help order
+#ifdef MAVIS_COMMAND_FLY
+  mavis::apps::RegisterFlyCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_VO
+  mavis::apps::RegisterVoCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_SIM
+  mavis::apps::RegisterSimCommand(app);
+#endif
   mavis::apps::RegisterDatasetCommand(app);
   mavis::apps::RegisterCalibCommand(app);
   mavis::apps::RegisterEvalCommand(app);

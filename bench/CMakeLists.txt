@@ -8,6 +8,7 @@ function(mavis_add_benchmark name)
 endfunction()
 
 # One file per bench group (bench/<group>.cmake), each with one owner.
-foreach(group geometry cameras io_euroc io_formats eval sim_render sim_vehicles)
+foreach(group geometry cameras io_euroc io_formats eval sim_render sim_vehicles sim_world
+              features vo fusion control pipelines flight)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake OPTIONAL)
 endforeach()

@@ -12,5 +12,8 @@ void RegisterEvalCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
 void RegisterCalibCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
+void RegisterSimCommand(CLI::App& app);
+void RegisterFlyCommand(CLI::App& app);
+void RegisterVoCommand(CLI::App& app);
 
 }  // namespace mavis::apps

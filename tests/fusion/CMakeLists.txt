@@ -1,0 +1,4 @@
+mavis_add_test(fusion_test
+  SRCS chi_square_test.cc axis_kalman_filter_test.cc axis_kalman_consistency_test.cc
+       flow_kalman_filter_test.cc attitude_filter_test.cc
+  DEPS mavis::fusion)
