@@ -1,6 +1,8 @@
 // EuRoC IMU csv parsing throughput (MB/s): a generated 29 120-row file shaped like EuRoC's
 // imu0/data.csv (19-digit stamps, 17-digit values), and the real V1_01 file of the shared sample
-// when present (run from the project root, or set MAVIS_SHARED_DATA).
+// when present (run from the project root, or set MAVIS_SHARED_DATA). And what the simulator's
+// export costs in io: 640x360 depth maps quantised and written as 16-bit PNG (and read back),
+// and sonar + altimeter + navdata rows written through EurocWriter.
 
 #include <cstdlib>
 #include <filesystem>
@@ -9,8 +11,13 @@
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <opencv2/core.hpp>
+
 #include "mavis/base/rng.h"
+#include "mavis/cameras/camera_factory.h"
 #include "mavis/io/euroc_csv.h"
+#include "mavis/io/euroc_dataset.h"
+#include "mavis/io/euroc_writer.h"
 
 namespace {
 
@@ -67,5 +74,90 @@ BENCHMARK(BM_ReadEurocImuCsvSynthetic)->Unit(benchmark::kMillisecond);
 
 void BM_ReadEurocImuCsvReal(benchmark::State& state) { ParseImu(state, RealImuCsv()); }
 BENCHMARK(BM_ReadEurocImuCsvReal)->Unit(benchmark::kMillisecond);
+
+fs::path ExportDir(const char* name) {
+  const fs::path dir = fs::temp_directory_path() / "mavis_bench_io_euroc" / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+mavis::CameraCalibration DepthCamera(int width, int height) {
+  mavis::CameraParameters p;
+  p.camera_model = "pinhole";
+  p.distortion_model = "radtan";
+  p.intrinsics = {0.8 * width, 0.8 * width, 0.5 * width, 0.5 * height};
+  p.distortion = {0.0, 0.0, 0.0, 0.0};
+  p.width = width;
+  p.height = height;
+  mavis::CameraCalibration calibration;
+  calibration.name = "cam0_depth";
+  calibration.camera = mavis::CreateCamera(p);
+  return calibration;
+}
+
+// A tilted floor 1.5 m below with 2 mm of noise: as compressible as a rendered depth map.
+cv::Mat FloorDepth(int width, int height) {
+  mavis::Rng rng(/*seed=*/2);
+  cv::Mat depth(height, width, CV_32FC1);
+  for (int r = 0; r < height; ++r) {
+    for (int c = 0; c < width; ++c) {
+      depth.at<float>(r, c) =
+          static_cast<float>(1.5 + 0.002 * r + 0.001 * c + rng.Gaussian(0.0, 0.002));
+    }
+  }
+  return depth;
+}
+
+void BM_WriteEurocDepth640x360(benchmark::State& state) {
+  const cv::Mat depth = FloorDepth(640, 360);
+  mavis::io::EurocWriter writer(ExportDir("depth"));
+  writer.AddDepthCamera(DepthCamera(640, 360));
+  mavis::Timestamp t_ns = 0;
+  for (auto _ : state) writer.WriteDepth("cam0_depth", t_ns += 50'000'000, depth);
+  writer.Close();
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["kB/frame"] =
+      static_cast<double>(writer.bytes_written()) * 1e-3 / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_WriteEurocDepth640x360)->Unit(benchmark::kMillisecond);
+
+void BM_LoadEurocDepth640x360(benchmark::State& state) {
+  const fs::path dir = ExportDir("depth_read");
+  {
+    mavis::io::EurocWriter writer(dir);
+    writer.AddDepthCamera(DepthCamera(640, 360));
+    writer.WriteDepth("cam0_depth", 1, FloorDepth(640, 360));
+  }
+  const mavis::io::EurocDataset dataset = mavis::io::ReadEurocDataset(dir);
+  for (auto _ : state) benchmark::DoNotOptimize(dataset.depth_cameras[0].LoadDepth(0).data);
+  state.counters["frames/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_LoadEurocDepth640x360)->Unit(benchmark::kMillisecond);
+
+// One iteration: a sonar, an altimeter and a navdata row with full-precision values.
+void BM_WriteEurocSensorRows(benchmark::State& state) {
+  mavis::io::EurocWriter writer(ExportDir("rows"));
+  writer.AddRangeSensor("sonar0", {}, 25.0);
+  writer.AddAltimeter("altimeter0", {}, 50.0);
+  writer.AddNavdata("navdata0", 15.0);
+  mavis::Rng rng(/*seed=*/3);
+  mavis::Timestamp t_ns = 1403715273262142976;
+  for (auto _ : state) {
+    t_ns += 5'000'000;
+    writer.Write(mavis::RangeSample{t_ns, rng.Uniform(0.2, 6.0), true});
+    writer.Write(mavis::AltitudeSample{t_ns, rng.Gaussian(1.5, 0.1)});
+    writer.Write(mavis::NavdataSample{.t_ns = t_ns,
+                                      .v_body = rng.Gaussian3(),
+                                      .rpy_rad = rng.Gaussian3(),
+                                      .altitude_m = rng.Uniform(0.0, 3.0)});
+  }
+  writer.Close();
+  state.counters["rows/s"] = benchmark::Counter(3.0 * static_cast<double>(state.iterations()),
+                                                benchmark::Counter::kIsRate);
+  state.SetBytesProcessed(writer.bytes_written());
+}
+BENCHMARK(BM_WriteEurocSensorRows);
 
 }  // namespace

@@ -76,6 +76,48 @@ TEST(DatasetCommand, CheckOfTheSharedSampleListsTheMissingImages) {
   EXPECT_THAT(out, HasSubstr("usable: 0 errors, 5 warnings"));
 }
 
+TEST(DatasetCommand, ChecksEveryVehicleFolderOfARoot) {
+  const fs::path root = TestTempDir() / "two_vehicles";
+  fs::remove_all(root);
+  io::testing::WriteExtendedEuroc(root, "mav0");
+  io::testing::WriteExtendedEuroc(root, "mav1", 0.5);
+  const std::string out = RunMavis({"dataset", "check", root.string()});
+  EXPECT_THAT(out, HasSubstr((root / "mav0").string() + ": usable: 0 errors, 0 warnings\n"));
+  EXPECT_THAT(out, HasSubstr((root / "mav1").string() + ": usable: 0 errors, 0 warnings\n"));
+  EXPECT_THAT(out,
+              HasSubstr(root.string() + ": usable: 0 errors, 0 warnings in 2 vehicle folders\n"));
+
+  // A bad row in mav1 fails the root; mav0 stays usable.
+  io::testing::ReplaceLine(root / "mav1/sonar0/data.csv", 3, "1403715273302142976,1.1,2");
+  ::testing::internal::CaptureStdout();
+  CLI::App app{"mavis"};
+  RegisterDatasetCommand(app);
+  EXPECT_THROW(app.parse(std::vector<std::string>{root.string(), "check", "dataset"}), UserError);
+  const std::string bad_out = ::testing::internal::GetCapturedStdout();
+  EXPECT_THAT(bad_out, HasSubstr("mav1/sonar0/data.csv:3: column 3: valid must be 0 or 1, got 2"));
+  EXPECT_THAT(bad_out, HasSubstr((root / "mav0").string() + ": usable: 0 errors"));
+  EXPECT_THAT(bad_out, HasSubstr((root / "mav1").string() + ": not usable: 1 error"));
+  EXPECT_THAT(bad_out, HasSubstr(root.string() + ": not usable: 1 error"));
+  // One vehicle folder checked alone.
+  EXPECT_THAT(RunMavis({"dataset", "check", (root / "mav0").string()}),
+              HasSubstr((root / "mav0").string() + ": usable: 0 errors, 0 warnings\n"));
+}
+
+TEST(DatasetCommand, InfoDescribesEveryVehicleAndTheNewStreams) {
+  const fs::path root = TestTempDir() / "info_vehicles";
+  fs::remove_all(root);
+  io::testing::WriteExtendedEuroc(root, "mav0");
+  io::testing::WriteExtendedEuroc(root, "mav1", 0.5);
+  const std::string out = RunMavis({"dataset", "info", root.string()});
+  EXPECT_THAT(out, HasSubstr("EuRoC dataset " + (root / "mav0").string()));
+  EXPECT_THAT(out, HasSubstr("EuRoC dataset " + (root / "mav1").string()));
+  EXPECT_THAT(out, ::testing::ContainsRegex("sonar0 +range +10 "));
+  EXPECT_THAT(out, ::testing::ContainsRegex("altimeter0 +altitude +20 "));
+  EXPECT_THAT(out, ::testing::ContainsRegex("navdata0 +navdata +4 "));
+  EXPECT_THAT(out, ::testing::ContainsRegex("cam0_depth +depth +8 "));
+  EXPECT_THAT(out, HasSubstr("8 of 10 ranges valid"));
+}
+
 TEST(DatasetCommand, OptionsHaveHelpAndDefaults) {
   CLI::App app{"mavis"};
   RegisterDatasetCommand(app);

@@ -5,8 +5,13 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "euroc_test_data.h"
+#include "mavis/base/errors.h"
+#include "mavis/io/euroc_csv.h"
+#include "mavis/io/euroc_dataset.h"
 #include "mavis/io/euroc_describe.h"
 #include "test_support.h"
 
@@ -126,6 +131,121 @@ TEST(CheckEurocDataset, WrongImageSizeIsAnError) {
   EXPECT_EQ(report.num_errors, 10);
   EXPECT_THAT(report.issues[0].ToString(), HasSubstr("is 16x12, sensor.yaml says 32x12"));
   EXPECT_TRUE(CheckEurocDataset(dir, {.decode_images = false}).usable());
+}
+
+TEST(CheckEurocDataset, TheExtendedStreamsOfAGoodExportAreUsable) {
+  const fs::path root = testing::WriteExtendedEuroc(TestTempDir() / "extended_good");
+  const EurocCheckReport report = CheckEurocDataset(root);
+  EXPECT_EQ(report.Summary(), "usable: 0 errors, 0 warnings")
+      << ::testing::PrintToString(Lines(report));
+}
+
+TEST(CheckEurocDataset, CatchesBadRowsInTheExtendedStreams) {
+  const fs::path root = testing::WriteExtendedEuroc(TestTempDir() / "extended_bad");
+  const fs::path mav0 = root / "mav0";
+  auto stamp = [](Timestamp period, int i) { return testing::kT0 + i * period; };
+  // Sample i is on line i + 2.
+  testing::ReplaceLine(mav0 / "sonar0/data.csv", 5, fmt::format("{},1.3,1", testing::kT0 + 1));
+  testing::ReplaceLine(mav0 / "sonar0/data.csv", 8,
+                       fmt::format("{},1.6,2", stamp(testing::kRangePeriodNs, 6)));
+  testing::ReplaceLine(mav0 / "sonar0/data.csv", 9,
+                       fmt::format("{},3.5,0", stamp(testing::kRangePeriodNs, 7)));
+  testing::ReplaceLine(mav0 / "altimeter0/data.csv", 4,
+                       fmt::format("{},nan", stamp(testing::kAltitudePeriodNs, 2)));
+  testing::ReplaceLine(
+      mav0 / "navdata0/data.csv", 3,
+      fmt::format("{},0.1,-0.2,0,inf,0.02,0.3,2", stamp(testing::kNavdataPeriodNs, 1)));
+  const EurocDataset good =
+      ReadEurocDataset(root, {.skip_sensors = {"sonar0", "altimeter0", "navdata0"}});
+  fs::remove(good.depth_cameras[0].frames[5].image_path);
+  cv::imwrite(good.depth_cameras[0].frames[6].image_path.string(), cv::Mat(12, 16, CV_8UC1));
+
+  const EurocCheckReport report = CheckEurocDataset(root);
+  const auto lines = Lines(report);
+  using ::testing::Contains;
+  EXPECT_THAT(lines, Contains(HasSubstr(fmt::format(
+                         "sonar0/data.csv:5: column 1: timestamp {} is before {} on line 4",
+                         testing::kT0 + 1, stamp(testing::kRangePeriodNs, 2)))));
+  EXPECT_THAT(lines,
+              Contains(HasSubstr("sonar0/data.csv:8: column 3: valid must be 0 or 1, got 2")));
+  EXPECT_THAT(lines, Contains(HasSubstr("sonar0/data.csv:9: dropout (valid 0) with range 3.5 m")));
+  EXPECT_THAT(lines, Contains(HasSubstr("altimeter0/data.csv:4: column 2: 'nan'")));
+  EXPECT_THAT(lines, Contains(HasSubstr("navdata0/data.csv:3: column 5: 'inf'")));
+  EXPECT_THAT(lines, Contains(HasSubstr(fmt::format(
+                         "cam0_depth/data.csv:7: depth image data/{}.png does not exist",
+                         stamp(testing::kCameraPeriodNs, 5)))));
+  EXPECT_THAT(lines, Contains(AllOf(HasSubstr("cam0_depth/data.csv:8: depth image"),
+                                    HasSubstr("is 8-bit with 1 channel(s), expected 16-bit"))));
+  EXPECT_EQ(report.num_errors, 6) << ::testing::PrintToString(lines);
+  // The dropout's range; gaps where rows went: sonar (3 and 6: 2 periods each), altimeter (2),
+  // navdata (1), cam0_depth (5).
+  EXPECT_EQ(report.num_warnings, 6) << ::testing::PrintToString(lines);
+  EXPECT_EQ(report.Summary(), "not usable: 6 errors, 6 warnings");
+
+  // The reader refuses the same dataset at its first problem, and a missing depth PNG alone.
+  EXPECT_THROW(ReadEurocDataset(root), InputError);
+  EXPECT_THAT(
+      [&] {
+        ReadEurocDataset(root, {.skip_sensors = {"sonar0", "altimeter0", "navdata0"}});
+      },
+      ::testing::ThrowsMessage<InputError>(HasSubstr("cam0_depth/data.csv:7: depth image")));
+}
+
+TEST(CheckEurocDataset, DepthWithoutItsScaleIsAnError) {
+  const fs::path root = testing::WriteExtendedEuroc(TestTempDir() / "extended_scale");
+  const fs::path yaml = root / "mav0/cam0_depth/sensor.yaml";
+  std::string text = ReadEurocTextFile(yaml);
+  text.replace(text.find("depth_scale: 1000"), 17, "depth_scale: 0");
+  testing::WriteText(yaml, text);
+  const EurocCheckReport report = CheckEurocDataset(root);
+  EXPECT_EQ(report.num_errors, 1);
+  EXPECT_THAT(Lines(report), ::testing::Contains(AllOf(HasSubstr("cam0_depth/sensor.yaml:"),
+                                                       HasSubstr("depth_scale: 0 must be > 0"))));
+}
+
+TEST(CheckEurocMavFolders, ChecksEveryVehicleOfARoot) {
+  const fs::path root = TestTempDir() / "check_mavs";
+  fs::remove_all(root);
+  testing::WriteExtendedEuroc(root, "mav0");
+  testing::WriteExtendedEuroc(root, "mav1", 1.0);
+  testing::ReplaceLine(root / "mav1/altimeter0/data.csv", 3, "1,2");
+  const std::vector<EurocCheckReport> reports = CheckEurocMavFolders(root);
+  ASSERT_EQ(reports.size(), 2u);
+  EXPECT_EQ(reports[0].path, root / "mav0");
+  EXPECT_TRUE(reports[0].usable());
+  EXPECT_EQ(reports[1].path, root / "mav1");
+  EXPECT_EQ(reports[1].num_errors, 1);
+  EXPECT_THAT(reports[1].issues[0].ToString(),
+              HasSubstr("mav1/altimeter0/data.csv:3: column 1: timestamp 1 is before"));
+  // The default single check reads mav0 only; mav_folder picks another.
+  EXPECT_TRUE(CheckEurocDataset(root).usable());
+  EXPECT_FALSE(CheckEurocDataset(root, {.mav_folder = "mav1"}).usable());
+  // A mav folder itself, or no dataset: one report.
+  ASSERT_EQ(CheckEurocMavFolders(root / "mav1").size(), 1u);
+  EXPECT_EQ(CheckEurocMavFolders(root / "mav1")[0].num_errors, 1);
+  const auto absent = CheckEurocMavFolders(root / "absent");
+  ASSERT_EQ(absent.size(), 1u);
+  EXPECT_THAT(absent[0].issues[0].ToString(), HasSubstr("no such folder"));
+}
+
+TEST(DescribeEurocDataset, DescribesTheExtendedStreams) {
+  const fs::path root = testing::WriteExtendedEuroc(TestTempDir() / "extended_describe");
+  const EurocDescription d = DescribeEurocDataset(root);
+  ASSERT_EQ(d.streams.size(), 6u);
+  EXPECT_EQ(d.streams[2].name, "sonar0");
+  EXPECT_EQ(d.streams[2].kind, EurocSensorKind::kRange);
+  EXPECT_EQ(d.streams[2].timing.count, 10u);
+  EXPECT_NEAR(d.streams[2].timing.measured_rate_hz, 25.0, 1e-9);
+  EXPECT_THAT(d.streams[2].calibration, HasSubstr("8 of 10 ranges valid (80.0 %)"));
+  EXPECT_EQ(d.streams[3].kind, EurocSensorKind::kAltitude);
+  EXPECT_EQ(d.streams[4].kind, EurocSensorKind::kNavdata);
+  EXPECT_EQ(d.streams[5].kind, EurocSensorKind::kDepth);
+  EXPECT_THAT(d.streams[5].calibration,
+              HasSubstr("16-bit depth, 1000 per m; pinhole-radtan 16x12"));
+  const std::string text = d.ToText();
+  EXPECT_THAT(text, HasSubstr("altimeter0"));
+  EXPECT_THAT(text, HasSubstr("navdata0"));
+  EXPECT_THAT(text, HasSubstr("cam0_depth"));
 }
 
 TEST(DescribeEurocDataset, CountsRatesAndSpans) {

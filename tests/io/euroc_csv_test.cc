@@ -150,6 +150,54 @@ TEST(EurocCsv, RejectsGroundTruthQuaternionFarFromUnit) {
                                                   "norm 2")));
 }
 
+TEST(EurocCsv, ReadsRangesWithTheirValidFlag) {
+  const auto csv = WriteTestFile("sonar0/data.csv",
+                                 "#timestamp [ns],range [m],valid\n10,1.25,1\n20,0,0\n30,-4,0\n");
+  const std::vector<RangeSample> r = ReadEurocRangeCsv(csv);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].t_ns, 10);
+  EXPECT_EQ(r[0].range_m, 1.25);
+  EXPECT_TRUE(r[0].valid);
+  EXPECT_FALSE(r[1].valid);
+  EXPECT_FALSE(r[2].valid);  // a dropout's range means nothing; the checker warns about it
+}
+
+TEST(EurocCsv, RejectsBadRanges) {
+  const std::string header = "#timestamp [ns],range [m],valid\n";
+  EXPECT_THAT(
+      [&] { ReadEurocRangeCsv(WriteTestFile("sonar0/data.csv", header + "1,2,1\n2,2,2\n")); },
+      ThrowsMessage<InputError>(
+          HasSubstr("sonar0/data.csv:3: column 3: valid must be 0 or 1, got 2")));
+  EXPECT_THAT([&] { ReadEurocRangeCsv(WriteTestFile("sonar0/data.csv", header + "1,2,true\n")); },
+              ThrowsMessage<InputError>(HasSubstr("sonar0/data.csv:2: column 3: 'true'")));
+  EXPECT_THAT(
+      [&] { ReadEurocRangeCsv(WriteTestFile("sonar0/data.csv", header + "1,-0.5,1\n")); },
+      ThrowsMessage<InputError>(HasSubstr("sonar0/data.csv:2: column 2: negative range -0.5 m")));
+  EXPECT_THAT([&] { ReadEurocRangeCsv(WriteTestFile("sonar0/data.csv", header + "1,2\n")); },
+              ThrowsMessage<InputError>(HasSubstr("sonar0/data.csv:2: expected 3 fields, got 2")));
+}
+
+TEST(EurocCsv, ReadsAltitudesAndNavdata) {
+  const auto alt = ReadEurocAltitudeCsv(
+      WriteTestFile("altimeter0/data.csv", "#timestamp [ns],altitude [m]\n5,-1.5\n6,2e-3\n"));
+  ASSERT_EQ(alt.size(), 2u);
+  EXPECT_EQ(alt[0].altitude_m, -1.5);
+  EXPECT_EQ(alt[1].altitude_m, 2e-3);
+  const auto nav = ReadEurocNavdataCsv(
+      WriteTestFile("navdata0/data.csv", "#h\n7,0.5,-0.25,0,0.01,-0.02,3.1,1.75\n"));
+  ASSERT_EQ(nav.size(), 1u);
+  EXPECT_EQ(nav[0].t_ns, 7);
+  EXPECT_EQ(nav[0].v_body, Eigen::Vector3d(0.5, -0.25, 0.0));
+  EXPECT_EQ(nav[0].rpy_rad, Eigen::Vector3d(0.01, -0.02, 3.1));
+  EXPECT_EQ(nav[0].altitude_m, 1.75);
+  EXPECT_THAT(
+      [&] { ReadEurocNavdataCsv(WriteTestFile("navdata0/data.csv", "#h\n7,0.5,-0.25,0,0.01\n")); },
+      ThrowsMessage<InputError>(HasSubstr("navdata0/data.csv:2: expected 8 fields, got 5")));
+  EXPECT_THAT([&] { ReadEurocAltitudeCsv(WriteTestFile("altimeter0/data.csv", "#h\n5,1\n4,1\n")); },
+              ThrowsMessage<InputError>(
+                  HasSubstr("altimeter0/data.csv:3: column 1: timestamp 4 is before 5")));
+}
+
 TEST(EurocCsv, ReadsPositions) {
   const auto csv = WriteTestFile("leica.csv", "#t,x,y,z\n5,1.5,-2.5,3.25\n");
   const auto p = ReadEurocPositionCsv(csv);

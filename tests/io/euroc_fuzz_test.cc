@@ -103,7 +103,17 @@ TEST(EurocFuzz, CsvParsersSucceedOrThrowInputError) {
                          [&](const std::string& t) { ParseEurocGroundTruthCsv(t, csv, log); });
   const int leica_ok = Fuzz("#t,x,y,z\n1,2,3,4\n5,6,7,8\n9,1.5e-3,-2,0\n", 300, 4,
                             [&](const std::string& t) { ParseEurocPositionCsv(t, csv, log); });
+  const int range_ok = Fuzz("#t,r,v\n10,1.25,1\n20,0,0\n30,2.5e-1,1\n40,3,1\n", 300, 9,
+                            [&](const std::string& t) { ParseEurocRangeCsv(t, csv, log); });
+  const int altitude_ok = Fuzz("#t,a\n10,1.25\n20,-0.5\n30,2.5e-1\n", 200, 10,
+                               [&](const std::string& t) { ParseEurocAltitudeCsv(t, csv, log); });
+  const int navdata_ok =
+      Fuzz("#h\n7,0.5,-0.25,0,0.01,-0.02,3.1,1.75\n8,0.5,-0.25,0,0.01,-0.02,3.1,1.5\n", 300, 11,
+           [&](const std::string& t) { ParseEurocNavdataCsv(t, csv, log); });
   // The mutations must exercise both outcomes, or the test proves nothing.
+  EXPECT_GT(range_ok, 10);
+  EXPECT_GT(altitude_ok, 10);
+  EXPECT_GT(navdata_ok, 10);
   EXPECT_GT(imu_ok, 20);
   EXPECT_LT(imu_ok, 900);
   EXPECT_GT(cam_ok, 20);
@@ -180,6 +190,35 @@ TEST(EurocFuzz, DatasetReaderAndCheckerSurviveMutatedFiles) {
   spdlog::set_level(level);
   EXPECT_GT(num_ok, 5);
   EXPECT_LT(num_ok, 120);
+  EXPECT_LT(CpuSeconds() - cpu0, 0.8);
+}
+
+TEST(EurocFuzz, ExtendedStreamsSurviveMutatedFiles) {
+  const double cpu0 = CpuSeconds();
+  const auto level = spdlog::get_level();
+  spdlog::set_level(spdlog::level::err);
+  const fs::path dir = testing::WriteExtendedEuroc(TestTempDir() / "extended");
+  const fs::path mav0 = dir / "mav0";
+  std::uint64_t seed = 200;
+  int num_ok = 0;
+  for (const char* file : {"sonar0/data.csv", "navdata0/data.csv", "cam0_depth/sensor.yaml",
+                           "cam0_depth/data.csv", "altimeter0/sensor.yaml"}) {
+    const fs::path path = mav0 / file;
+    const std::string valid = ReadEurocTextFile(path);
+    num_ok += Fuzz(valid, 20, seed++, [&](const std::string& text) {
+      testing::WriteText(path, text);
+      try {
+        CheckEurocMavFolders(dir);
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "CheckEurocMavFolders threw: " << e.what();
+      }
+      ReadEurocDataset(dir);
+    });
+    testing::WriteText(path, valid);
+  }
+  spdlog::set_level(level);
+  EXPECT_GT(num_ok, 5);
+  EXPECT_LT(num_ok, 95);
   EXPECT_LT(CpuSeconds() - cpu0, 0.8);
 }
 

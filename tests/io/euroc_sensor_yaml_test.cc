@@ -184,8 +184,51 @@ TEST(EurocSensorYaml, KindFromSensorTypeOrName) {
   EXPECT_EQ(EurocSensorKindFromName("leica0"), EurocSensorKind::kPosition);
   EXPECT_EQ(EurocSensorKindFromName("state_groundtruth_estimate0"), EurocSensorKind::kGroundTruth);
   EXPECT_EQ(EurocSensorKindFromName("pointcloud0"), EurocSensorKind::kOther);
+  EXPECT_EQ(EurocSensorKindFromName("sonar0"), EurocSensorKind::kRange);
+  EXPECT_EQ(EurocSensorKindFromName("altimeter1"), EurocSensorKind::kAltitude);
+  EXPECT_EQ(EurocSensorKindFromName("navdata0"), EurocSensorKind::kNavdata);
+  EXPECT_EQ(EurocSensorKindFromName("cam0_depth"), EurocSensorKind::kDepth);
+  EXPECT_EQ(EurocSensorKindFromName("_depth"), EurocSensorKind::kOther);
+  EXPECT_STREQ(EurocSensorKindName(EurocSensorKind::kRange), "range");
+  EXPECT_STREQ(EurocSensorKindName(EurocSensorKind::kDepth), "depth");
   const auto yaml = WriteTestFile("weird/sensor.yaml", testing::ImuYamlText());
   EXPECT_EQ(ReadEurocSensorYaml(yaml, "weird").kind, EurocSensorKind::kImu);
+}
+
+TEST(EurocSensorYaml, ReadsTheExtendedSensorTypes) {
+  const std::string tbs =
+      "T_BS:\n  cols: 4\n  rows: 4\n  data: [1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n";
+  IssueLog log;
+  const EurocSensorYaml sonar = ParseEurocSensorYaml(
+      "%YAML:1.0\nsensor_type: range\n" + tbs + "rate_hz: 25\n", "x/sensor.yaml", "x", log);
+  EXPECT_EQ(sonar.kind, EurocSensorKind::kRange);
+  EXPECT_EQ(sonar.rate_hz, 25.0);
+  EXPECT_EQ(sonar.T_body_sensor.translation().x(), 0.5);
+  EXPECT_EQ(ParseEurocSensorYaml("sensor_type: altimeter\n" + tbs, "a.yaml", "x", log).kind,
+            EurocSensorKind::kAltitude);
+  EXPECT_EQ(ParseEurocSensorYaml("sensor_type: navdata\n" + tbs, "a.yaml", "x", log).kind,
+            EurocSensorKind::kNavdata);
+
+  // A depth camera: the camera keys plus depth_scale, which is required.
+  const std::string depth_text =
+      Replace(testing::CameraYamlText(), "sensor_type: camera", "sensor_type: depth");
+  const EurocSensorYaml depth =
+      ParseEurocSensorYaml(depth_text + "depth_scale: 1000.0\n", "d.yaml", "cam0_depth", log);
+  EXPECT_EQ(depth.kind, EurocSensorKind::kDepth);
+  EXPECT_EQ(depth.depth_scale, 1000.0);
+  ASSERT_NE(depth.camera.camera, nullptr);
+  EXPECT_EQ(depth.camera.camera->width(), 16);
+  EXPECT_EQ(depth.camera.name, "cam0_depth");
+  EXPECT_THAT(
+      [&] { ParseEurocSensorYaml(depth_text, "cam0_depth/sensor.yaml", "cam0_depth", log); },
+      ThrowsMessage<InputError>(HasSubstr("cam0_depth/sensor.yaml: missing key 'depth_scale'")));
+  EXPECT_THAT(
+      [&] {
+        ParseEurocSensorYaml(depth_text + "depth_scale: -1\n", "cam0_depth/sensor.yaml",
+                             "cam0_depth", log);
+      },
+      ThrowsMessage<InputError>(
+          HasSubstr("cam0_depth/sensor.yaml:22: depth_scale: -1 must be > 0")));
 }
 
 }  // namespace

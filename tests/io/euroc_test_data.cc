@@ -1,10 +1,15 @@
 #include "euroc_test_data.h"
 
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "mavis/cameras/camera_factory.h"
+#include "mavis/io/euroc_writer.h"
 
 namespace mavis::io::testing {
 
@@ -134,6 +139,83 @@ fs::path WriteSmallEuroc(const fs::path& dir, const SmallEurocSpec& spec) {
   WriteText(gt / "sensor.yaml", GroundTruthYamlText());
   WriteText(gt / "data.csv", GroundTruthCsvText(spec.num_ground_truth, kT0 + 1'000'000));
   return dir;
+}
+
+void ReplaceLine(const fs::path& path, int line_no, const std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  in.close();
+  if (line_no < 1 || line_no > static_cast<int>(lines.size())) {
+    throw std::runtime_error(fmt::format("{} has no line {}", path.string(), line_no));
+  }
+  lines[line_no - 1] = text;
+  std::string out;
+  for (const std::string& line : lines) out += line + "\n";
+  WriteText(path, out);
+}
+
+CameraCalibration SmallCamera(const std::string& name) {
+  CameraParameters p;
+  p.camera_model = "pinhole";
+  p.distortion_model = "radtan";
+  p.intrinsics = {20.5, 20.25, 7.5, 5.5};
+  p.distortion = {-0.01, 0.002, 1e-4, -2e-4};
+  p.width = 16;
+  p.height = 12;
+  return {.name = name,
+          .camera = CreateCamera(p),
+          .T_body_cam = SE3d(SO3d::RotX(3.0), Eigen::Vector3d(0.01, -0.02, -0.05)),
+          .rate_hz = 20.0,
+          .time_offset_s = 0.0};
+}
+
+fs::path WriteExtendedEuroc(const fs::path& root, const std::string& mav_folder, double offset) {
+  fs::remove_all(root / mav_folder);
+  EurocWriter writer(root, {.mav_folder = mav_folder});
+  writer.AddCamera(SmallCamera("cam0"), 0);
+  writer.AddDepthCamera(SmallCamera("cam0_depth"));
+  writer.AddImu(ImuCalibration{});
+  writer.AddRangeSensor("sonar0", SE3d(SO3d::RotX(3.141592653589793), Eigen::Vector3d::Zero()),
+                        25.0);
+  writer.AddAltimeter("altimeter0", SE3d(), 50.0);
+  writer.AddNavdata("navdata0", 10.0);
+  for (int i = 0; i < 80; ++i) {
+    writer.Write(ImuSample{.t_ns = kT0 + i * kImuPeriodNs,
+                           .omega_body = Eigen::Vector3d(0.001 * i, -0.002 * i, 0.5),
+                           .accel_body = Eigen::Vector3d(0.0, 0.01 * i, 9.81)});
+  }
+  for (int k = 0; k < 8; ++k) {
+    const Timestamp t = kT0 + k * kCameraPeriodNs;
+    writer.Write(ImageFrame{.t_ns = t,
+                            .camera_index = 0,
+                            .image = cv::Mat(12, 16, CV_8UC1, cv::Scalar(10 * k + offset))});
+    cv::Mat depth(12, 16, CV_32FC1);
+    for (int r = 0; r < 12; ++r) {
+      for (int c = 0; c < 16; ++c) {
+        depth.at<float>(r, c) = static_cast<float>(1.0 + 0.01 * (16 * r + c) + 0.1 * k + offset);
+      }
+    }
+    writer.WriteDepth("cam0_depth", t, depth);
+  }
+  for (int i = 0; i < 10; ++i) {
+    const bool valid = i != 3 && i != 7;
+    writer.Write(RangeSample{.t_ns = kT0 + i * kRangePeriodNs,
+                             .range_m = valid ? 1.0 + 0.1 * i + offset : 0.0,
+                             .valid = valid});
+  }
+  for (int i = 0; i < 20; ++i) {
+    writer.Write(
+        AltitudeSample{.t_ns = kT0 + i * kAltitudePeriodNs, .altitude_m = 2.0 + 0.05 * i + offset});
+  }
+  for (int i = 0; i < 4; ++i) {
+    writer.Write(NavdataSample{.t_ns = kT0 + i * kNavdataPeriodNs,
+                               .v_body = Eigen::Vector3d(0.1 * i, -0.2, 0.0),
+                               .rpy_rad = Eigen::Vector3d(0.01, 0.02, 0.3 * i),
+                               .altitude_m = 2.0 + offset});
+  }
+  writer.Close();
+  return root;
 }
 
 }  // namespace mavis::io::testing

@@ -1,13 +1,16 @@
 #pragma once
 
 // Small synthetic EuRoC datasets for the io tests: the text of each file (so that a test can
-// break one line of it) and a writer of a complete folder with tiny images.
+// break one line of it), a writer of a complete folder with tiny images, and a writer of a
+// vehicle folder with mavis' extra streams (sonar, altimeter, navdata, depth) as the simulator's
+// export makes them.
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 
 #include "mavis/base/timestamp.h"
+#include "mavis/sensors/calibration.h"
 
 namespace mavis::io::testing {
 
@@ -44,5 +47,24 @@ std::filesystem::path WriteSmallEuroc(const std::filesystem::path& dir,
 
 // Writes `text` to `path`, creating folders.
 void WriteText(const std::filesystem::path& path, const std::string& text);
+// Replaces line `line_no` (1-based) of a text file.
+void ReplaceLine(const std::filesystem::path& path, int line_no, const std::string& text);
+
+// A 16x12 pinhole-radtan camera named `name` at a fixed T_body_cam, 20 Hz.
+CameraCalibration SmallCamera(const std::string& name = "cam0");
+
+inline constexpr Timestamp kRangePeriodNs = 40'000'000;     // 25 Hz
+inline constexpr Timestamp kAltitudePeriodNs = 20'000'000;  // 50 Hz
+inline constexpr Timestamp kNavdataPeriodNs = 100'000'000;  // 10 Hz
+
+// Writes root/<mav_folder> with EurocWriter, 0.4 s from kT0, every stream starting at kT0:
+//   cam0 (8 frames, image k filled with 10 k + offset), cam0_depth (8 frames; pixel (r, c) of
+//   frame k at 1 + 0.01 (16 r + c) + 0.1 k + offset m), imu0 (80), sonar0 (10; sample i has range
+//   1 + 0.1 i + offset m, and i = 3, 7 are dropouts), altimeter0 (20; 2 + 0.05 i + offset m),
+//   navdata0 (4; v = (0.1 i, -0.2, 0), rpy = (0.01, 0.02, 0.3 i), altitude = 2 + offset).
+// `offset` tells vehicles apart. Data lines of sample i are line i + 2 of each data.csv.
+std::filesystem::path WriteExtendedEuroc(const std::filesystem::path& root,
+                                         const std::string& mav_folder = "mav0",
+                                         double offset = 0.0);
 
 }  // namespace mavis::io::testing

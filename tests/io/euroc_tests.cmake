@@ -6,6 +6,7 @@ mavis_add_test(io_euroc_test
        euroc_dataset_test.cc
        euroc_check_test.cc
        euroc_writer_test.cc
+       euroc_streams_test.cc
        sensor_player_test.cc
        euroc_fuzz_test.cc
   DEPS mavis::io opencv_imgcodecs)

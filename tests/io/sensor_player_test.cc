@@ -22,11 +22,15 @@ using ::mavis::testing::TestTempDir;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-// 'i' IMU, 'g' ground truth, '0'/'1' camera index.
+// 'i' IMU, 'g' ground truth, 'p' position, 'r' range, 'a' altitude, 'n' navdata, '0'/'1' camera
+// index.
 char Code(const Measurement& m) {
   if (std::holds_alternative<ImuSample>(m)) return 'i';
   if (std::holds_alternative<GroundTruthSample>(m)) return 'g';
   if (std::holds_alternative<PositionSample>(m)) return 'p';
+  if (std::holds_alternative<RangeSample>(m)) return 'r';
+  if (std::holds_alternative<AltitudeSample>(m)) return 'a';
+  if (std::holds_alternative<NavdataSample>(m)) return 'n';
   if (const auto* f = std::get_if<ImageFrame>(&m)) return static_cast<char>('0' + f->camera_index);
   return '?';
 }
@@ -97,6 +101,65 @@ TEST(SensorPlayer, PlaysLeicaPositionFixesInOrder) {
 
   SensorPlayer skipping(dataset, {.skip_streams = {"leica0"}});
   for (const Measurement& m : PlayAll(skipping)) EXPECT_NE(Code(m), 'p');
+}
+
+TEST(SensorPlayer, InterleavesSonarAltimeterAndNavdataInTimeOrder) {
+  const auto dataset = std::make_shared<const EurocDataset>(
+      ReadEurocDataset(testing::WriteExtendedEuroc(TestTempDir() / "extended") / "mav0"));
+  SensorPlayer player(dataset, {.load_images = false});
+  // 80 IMU, 8 frames, 10 ranges, 20 altitudes, 4 navdata; depth is not played.
+  EXPECT_EQ(player.num_remaining(), 80u + 8u + 10u + 20u + 4u);
+  const std::vector<Measurement> all = PlayAll(player);
+  ASSERT_EQ(all.size(), 122u);
+  std::map<char, int> counts;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    ++counts[Code(all[i])];
+    if (i > 0) {
+      ASSERT_LE(TimestampOf(all[i - 1]), TimestampOf(all[i])) << i;
+    }
+  }
+  EXPECT_EQ(counts['r'], 10);
+  EXPECT_EQ(counts['a'], 20);
+  EXPECT_EQ(counts['n'], 4);
+  EXPECT_EQ(counts['0'], 8);
+  // t0 holds one of each: IMU, range, altitude, navdata, then the camera. Then IMU at +5, +10,
+  // +15 ms, IMU and altitude at +20 ms, ..., IMU, range and altitude at +40 ms.
+  std::string head;
+  for (int i = 0; i < 16; ++i) head += Code(all[i]);
+  EXPECT_EQ(head, "iran0iiiiaiiiira");
+  // The samples are the dataset's, in order.
+  std::vector<RangeSample> ranges;
+  std::vector<NavdataSample> navdata;
+  for (const Measurement& m : all) {
+    if (const auto* r = std::get_if<RangeSample>(&m)) ranges.push_back(*r);
+    if (const auto* n = std::get_if<NavdataSample>(&m)) navdata.push_back(*n);
+  }
+  ASSERT_EQ(ranges.size(), 10u);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    EXPECT_EQ(ranges[i].t_ns, dataset->ranges[0].samples[i].t_ns);
+    EXPECT_EQ(ranges[i].range_m, dataset->ranges[0].samples[i].range_m);
+    EXPECT_EQ(ranges[i].valid, i != 3 && i != 7);
+  }
+  ASSERT_EQ(navdata.size(), 4u);
+  EXPECT_EQ(navdata[2].t_ns, testing::kT0 + 2 * testing::kNavdataPeriodNs);
+  EXPECT_DOUBLE_EQ(navdata[2].rpy_rad.z(), 0.6);
+
+  // New streams can be skipped by name; so can the depth folder, which is not played anyway.
+  SensorPlayer skipping(
+      dataset, {.skip_streams = {"sonar0", "navdata0", "cam0_depth"}, .load_images = false});
+  std::map<char, int> skipped_counts;
+  for (const Measurement& m : PlayAll(skipping)) ++skipped_counts[Code(m)];
+  EXPECT_EQ(skipped_counts.count('r'), 0u);
+  EXPECT_EQ(skipped_counts.count('n'), 0u);
+  EXPECT_EQ(skipped_counts['a'], 20);
+
+  // A window: [t0 + 0.1 s, t0 + 0.2 s) holds ranges 3..4, altitudes 5..9, navdata 1.
+  SensorPlayer window(dataset, {.start_offset_s = 0.1, .stop_offset_s = 0.2, .load_images = false});
+  std::map<char, int> window_counts;
+  for (const Measurement& m : PlayAll(window)) ++window_counts[Code(m)];
+  EXPECT_EQ(window_counts['r'], 2);
+  EXPECT_EQ(window_counts['a'], 5);
+  EXPECT_EQ(window_counts['n'], 1);
 }
 
 TEST(SensorPlayer, StartOffsetAndStopWindow) {

@@ -61,11 +61,40 @@ void CheckImages(const EurocCameraStream& camera, IssueLog& log) {
   }
 }
 
+void CheckDepthImages(const EurocDepthStream& depth, IssueLog& log) {
+  const CameraModel* model = depth.calibration.camera.get();
+  for (std::size_t i = 0; i < depth.frames.size(); ++i) {
+    try {
+      const cv::Mat raw = depth.LoadDepthRaw(i);
+      if (model != nullptr && (raw.cols != model->width() || raw.rows != model->height())) {
+        log.Error(depth.csv, depth.csv_lines[i],
+                  fmt::format("depth image {} is {}x{}, sensor.yaml says {}x{}",
+                              depth.frames[i].image_path.string(), raw.cols, raw.rows,
+                              model->width(), model->height()));
+      }
+    } catch (const InputError& error) {
+      log.Error(error);
+    }
+  }
+}
+
+void CheckDropoutRanges(const EurocRangeStream& sonar, IssueLog& log) {
+  for (std::size_t i = 0; i < sonar.samples.size(); ++i) {
+    const RangeSample& s = sonar.samples[i];
+    if (!s.valid && s.range_m != 0.0) {
+      log.Warning(
+          sonar.csv, i < sonar.csv_lines.size() ? sonar.csv_lines[i] : 0,
+          fmt::format("dropout (valid 0) with range {} m; the range of a dropout is 0", s.range_m));
+    }
+  }
+}
+
 }  // namespace
 
 void EurocCheckOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(gap_periods, 1.0);
   MAVIS_CHECK_OPTION_GT(max_issues_per_file, 0);
+  EurocReaderOptions{.mav_folder = mav_folder}.Check();
 }
 
 std::string EurocCheckReport::Summary() const {
@@ -76,7 +105,8 @@ std::string EurocCheckReport::Summary() const {
 EurocCheckReport CheckEurocDataset(const fs::path& path, const EurocCheckOptions& options) {
   options.Check();
   IssueLog log(IssueLog::Mode::kCollect, options.max_issues_per_file);
-  const EurocDataset dataset = ReadEurocDataset(path, EurocReaderOptions{}, log);
+  const EurocDataset dataset =
+      ReadEurocDataset(path, EurocReaderOptions{.mav_folder = options.mav_folder}, log);
   for (const auto& c : dataset.cameras) {
     if (options.decode_images) CheckImages(c, log);
     CheckTiming(c.name, c.csv, c.csv_lines, StampsOf(c.frames), c.calibration.rate_hz, options,
@@ -92,11 +122,40 @@ EurocCheckReport CheckEurocDataset(const fs::path& path, const EurocCheckOptions
   for (const auto& s : dataset.ground_truths) {
     CheckTiming(s.name, s.csv, s.csv_lines, StampsOf(s.samples), s.rate_hz, options, log);
   }
+  for (const auto& s : dataset.ranges) {
+    CheckDropoutRanges(s, log);
+    CheckTiming(s.name, s.csv, s.csv_lines, StampsOf(s.samples), s.rate_hz, options, log);
+  }
+  for (const auto& s : dataset.altitudes) {
+    CheckTiming(s.name, s.csv, s.csv_lines, StampsOf(s.samples), s.rate_hz, options, log);
+  }
+  for (const auto& s : dataset.navdata) {
+    CheckTiming(s.name, s.csv, s.csv_lines, StampsOf(s.samples), s.rate_hz, options, log);
+  }
+  for (const auto& d : dataset.depth_cameras) {
+    if (options.decode_images) CheckDepthImages(d, log);
+    CheckTiming(d.name, d.csv, d.csv_lines, StampsOf(d.frames), d.rate_hz, options, log);
+  }
   log.AddSuppressedSummaries();
   return {.path = path,
           .issues = log.issues(),
           .num_errors = log.num_errors(),
           .num_warnings = log.num_warnings()};
+}
+
+std::vector<EurocCheckReport> CheckEurocMavFolders(const fs::path& root,
+                                                   const EurocCheckOptions& options) {
+  options.Check();
+  std::vector<fs::path> folders;
+  try {
+    folders = ListEurocMavFolders(root);
+  } catch (const InputError&) {
+    // Not a folder: the single check below reports it as its one error.
+  }
+  if (folders.empty()) return {CheckEurocDataset(root, options)};
+  std::vector<EurocCheckReport> reports;
+  for (const fs::path& folder : folders) reports.push_back(CheckEurocDataset(folder, options));
+  return reports;
 }
 
 }  // namespace mavis::io

@@ -106,6 +106,27 @@ GroundTruthSample ParseGroundTruth(const FieldReader& f) {
   return s;
 }
 
+RangeSample ParseRange(const FieldReader& f) {
+  RangeSample s{.t_ns = f.TimestampNs(0), .range_m = f.Double(1), .valid = true};
+  const std::int64_t valid = f.Int64(2);
+  if (valid != 0 && valid != 1) f.Fail(2, fmt::format("valid must be 0 or 1, got {}", valid));
+  s.valid = valid == 1;
+  // A dropout's range carries no meaning (writers put 0); a valid one is a distance.
+  if (s.valid && s.range_m < 0.0) f.Fail(1, fmt::format("negative range {} m", s.range_m));
+  return s;
+}
+
+AltitudeSample ParseAltitude(const FieldReader& f) {
+  return {.t_ns = f.TimestampNs(0), .altitude_m = f.Double(1)};
+}
+
+NavdataSample ParseNavdata(const FieldReader& f) {
+  return {.t_ns = f.TimestampNs(0),
+          .v_body = f.Vector3(1),
+          .rpy_rad = f.Vector3(4),
+          .altitude_m = f.Double(7)};
+}
+
 }  // namespace
 
 std::string ReadEurocTextFile(const std::filesystem::path& path) {
@@ -164,6 +185,38 @@ std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::pa
   return ParseEurocGroundTruthCsv(ReadEurocTextFile(csv), csv, log, lines);
 }
 
+std::vector<RangeSample> ParseEurocRangeCsv(std::string_view text, const std::filesystem::path& csv,
+                                            IssueLog& log, std::vector<std::int64_t>* lines) {
+  return ParseRows<RangeSample>(text, csv, 3, ParseRange, log, lines);
+}
+
+std::vector<RangeSample> ReadEurocRangeCsv(const std::filesystem::path& csv, IssueLog& log,
+                                           std::vector<std::int64_t>* lines) {
+  return ParseEurocRangeCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
+std::vector<AltitudeSample> ParseEurocAltitudeCsv(std::string_view text,
+                                                  const std::filesystem::path& csv, IssueLog& log,
+                                                  std::vector<std::int64_t>* lines) {
+  return ParseRows<AltitudeSample>(text, csv, 2, ParseAltitude, log, lines);
+}
+
+std::vector<AltitudeSample> ReadEurocAltitudeCsv(const std::filesystem::path& csv, IssueLog& log,
+                                                 std::vector<std::int64_t>* lines) {
+  return ParseEurocAltitudeCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
+std::vector<NavdataSample> ParseEurocNavdataCsv(std::string_view text,
+                                                const std::filesystem::path& csv, IssueLog& log,
+                                                std::vector<std::int64_t>* lines) {
+  return ParseRows<NavdataSample>(text, csv, 8, ParseNavdata, log, lines);
+}
+
+std::vector<NavdataSample> ReadEurocNavdataCsv(const std::filesystem::path& csv, IssueLog& log,
+                                               std::vector<std::int64_t>* lines) {
+  return ParseEurocNavdataCsv(ReadEurocTextFile(csv), csv, log, lines);
+}
+
 std::vector<ImuSample> ReadEurocImuCsv(const std::filesystem::path& csv) {
   IssueLog log;
   return ReadEurocImuCsv(csv, log);
@@ -182,6 +235,21 @@ std::vector<PositionSample> ReadEurocPositionCsv(const std::filesystem::path& cs
 std::vector<GroundTruthSample> ReadEurocGroundTruthCsv(const std::filesystem::path& csv) {
   IssueLog log;
   return ReadEurocGroundTruthCsv(csv, log);
+}
+
+std::vector<RangeSample> ReadEurocRangeCsv(const std::filesystem::path& csv) {
+  IssueLog log;
+  return ReadEurocRangeCsv(csv, log);
+}
+
+std::vector<AltitudeSample> ReadEurocAltitudeCsv(const std::filesystem::path& csv) {
+  IssueLog log;
+  return ReadEurocAltitudeCsv(csv, log);
+}
+
+std::vector<NavdataSample> ReadEurocNavdataCsv(const std::filesystem::path& csv) {
+  IssueLog log;
+  return ReadEurocNavdataCsv(csv, log);
 }
 
 }  // namespace mavis::io

@@ -7,10 +7,12 @@
 #include <type_traits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "mavis/base/errors.h"
+#include "mavis/io/euroc_depth.h"
 #include "mavis/io/euroc_sensor_yaml.h"
 
 namespace mavis::io {
@@ -111,6 +113,38 @@ void ReadCameraStream(const EurocSensorYaml& sensor, const fs::path& dir,
   dataset.cameras.push_back(std::move(stream));
 }
 
+void ReadDepthStream(const EurocSensorYaml& sensor, const fs::path& dir, IssueLog& log,
+                     EurocDataset& dataset) {
+  EurocDepthStream stream;
+  stream.name = sensor.name;
+  stream.calibration = sensor.camera;
+  stream.calibration.name = sensor.name;
+  stream.T_body_sensor = sensor.camera.T_body_cam;
+  stream.rate_hz = sensor.camera.rate_hz;
+  // In collecting mode a bad depth_scale is already an error; the default keeps LoadDepth usable.
+  stream.depth_scale = sensor.depth_scale > 0.0 ? sensor.depth_scale : kEurocDefaultDepthScale;
+  stream.csv = dir / "data.csv";
+  if (!Exists(stream.csv)) {
+    log.Error(stream.csv, 0, "missing: a depth folder lists its images in data.csv");
+    dataset.depth_cameras.push_back(std::move(stream));
+    return;
+  }
+  std::vector<std::int64_t> lines;
+  const std::vector<EurocImageRow> rows = ReadEurocImageCsv(stream.csv, log, &lines);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    fs::path image = dir / "data" / rows[i].filename;
+    std::error_code ec;
+    if (!fs::is_regular_file(image, ec)) {
+      log.Error(stream.csv, lines[i],
+                fmt::format("depth image data/{} does not exist", rows[i].filename));
+      continue;
+    }
+    stream.frames.push_back({rows[i].t_ns, std::move(image)});
+    stream.csv_lines.push_back(lines[i]);
+  }
+  dataset.depth_cameras.push_back(std::move(stream));
+}
+
 template <typename Stream, typename Read>
 void ReadStream(const EurocSensorYaml& sensor, const fs::path& dir, IssueLog& log, const Read& read,
                 std::vector<Stream>& streams) {
@@ -137,16 +171,48 @@ void EurocReaderOptions::Check() const {
   for (const std::string& name : skip_sensors) {
     if (name.empty()) throw InvalidOptions("invalid option: skip_sensors holds an empty name");
   }
+  if (mav_folder.empty() || mav_folder == "." || mav_folder == ".." ||
+      mav_folder.find_first_of("/\\") != std::string::npos) {
+    throw InvalidOptions(
+        fmt::format("invalid option: mav_folder = '{}', must be a folder name", mav_folder));
+  }
 }
 
-fs::path FindEurocMav0(const fs::path& path) {
+fs::path FindEurocMavFolder(const fs::path& path, const std::string& mav_folder) {
   if (!Exists(path)) throw InputError(path, 0, "no such folder");
   if (!IsDirectory(path)) throw InputError(path, 0, "is a file; expected an EuRoC dataset folder");
-  if (IsDirectory(path / "mav0")) return path / "mav0";
+  if (IsDirectory(path / mav_folder)) return path / mav_folder;
   if (HasSensorFolders(path)) return path;
+  std::vector<std::string> mavs;
+  for (const fs::path& p : ListEurocMavFolders(path)) mavs.push_back(p.filename().string());
+  if (!mavs.empty()) {
+    throw InputError(
+        path, 0,
+        fmt::format("no {}/ folder (the dataset has {})", mav_folder, fmt::join(mavs, ", ")));
+  }
   throw InputError(path, 0,
-                   "not an EuRoC dataset: no mav0/ folder and no sensor folders (cam0/, imu0/, "
-                   "... with sensor.yaml or data.csv)");
+                   fmt::format("not an EuRoC dataset: no {}/ folder and no sensor folders (cam0/, "
+                               "imu0/, ... with sensor.yaml or data.csv)",
+                               mav_folder));
+}
+
+fs::path FindEurocMav0(const fs::path& path) { return FindEurocMavFolder(path, "mav0"); }
+
+std::vector<fs::path> ListEurocMavFolders(const fs::path& root) {
+  if (!Exists(root)) throw InputError(root, 0, "no such folder");
+  if (!IsDirectory(root)) throw InputError(root, 0, "is a file; expected an EuRoC dataset folder");
+  std::vector<std::pair<long long, fs::path>> found;
+  for (const std::string& name : ListSubfolders(root)) {
+    const auto [prefix, number] = SplitTrailingNumber(name);
+    if (prefix == "mav" && number >= 0) found.emplace_back(number, root / name);
+  }
+  // ListSubfolders' natural order already sorts mav2 before mav10; the stable sort keeps "mav01"
+  // and "mav1" (same number) in name order.
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<fs::path> folders;
+  for (auto& [number, path] : found) folders.push_back(std::move(path));
+  return folders;
 }
 
 cv::Mat LoadEurocImage(const fs::path& image, ImageReadMode mode, const fs::path& csv,
@@ -164,6 +230,25 @@ cv::Mat LoadEurocImage(const fs::path& image, ImageReadMode mode, const fs::path
                      fmt::format("image {} is missing or cannot be decoded", image.string()));
   }
   return m;
+}
+
+cv::Mat EurocDepthStream::LoadDepthRaw(std::size_t i) const {
+  MAVIS_CHECK(i < frames.size(), "depth frame {} of {}", i, frames.size());
+  const std::int64_t line = i < csv_lines.size() ? csv_lines[i] : 0;
+  cv::Mat raw = LoadEurocImage(frames[i].image_path, ImageReadMode::kUnchanged, csv, line);
+  if (raw.type() != CV_16UC1) {
+    throw InputError(
+        csv, line,
+        fmt::format("depth image {} is {}-bit with {} channel(s), expected 16-bit "
+                    "single-channel",
+                    frames[i].image_path.string(),
+                    raw.depth() == CV_16U ? 16 : (raw.depth() == CV_8U ? 8 : 32), raw.channels()));
+  }
+  return raw;
+}
+
+cv::Mat EurocDepthStream::LoadDepth(std::size_t i) const {
+  return DequantizeEurocDepth(LoadDepthRaw(i), depth_scale);
 }
 
 cv::Mat EurocCameraStream::LoadImage(std::size_t i, ImageReadMode mode) const {
@@ -196,12 +281,44 @@ const EurocGroundTruthStream* EurocDataset::FindGroundTruth(std::string_view nam
   return nullptr;
 }
 
+namespace {
+
+template <typename Stream>
+const Stream* FindByName(const std::vector<Stream>& streams, std::string_view name) {
+  for (const auto& s : streams) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const EurocRangeStream* EurocDataset::FindRange(std::string_view name) const {
+  return FindByName(ranges, name);
+}
+
+const EurocAltitudeStream* EurocDataset::FindAltitude(std::string_view name) const {
+  return FindByName(altitudes, name);
+}
+
+const EurocNavdataStream* EurocDataset::FindNavdata(std::string_view name) const {
+  return FindByName(navdata, name);
+}
+
+const EurocDepthStream* EurocDataset::FindDepthCamera(std::string_view name) const {
+  return FindByName(depth_cameras, name);
+}
+
 std::vector<std::string> EurocDataset::StreamNames() const {
   std::vector<std::string> names;
   for (const auto& s : cameras) names.push_back(s.name);
   for (const auto& s : imus) names.push_back(s.name);
   for (const auto& s : positions) names.push_back(s.name);
   for (const auto& s : ground_truths) names.push_back(s.name);
+  for (const auto& s : ranges) names.push_back(s.name);
+  for (const auto& s : altitudes) names.push_back(s.name);
+  for (const auto& s : navdata) names.push_back(s.name);
+  for (const auto& s : depth_cameras) names.push_back(s.name);
   return names;
 }
 
@@ -220,7 +337,7 @@ EurocDataset ReadEurocDataset(const fs::path& path, const EurocReaderOptions& op
   options.Check();
   EurocDataset dataset;
   try {
-    dataset.mav0_dir = FindEurocMav0(path);
+    dataset.mav0_dir = FindEurocMavFolder(path, options.mav_folder);
   } catch (const InputError& error) {
     log.Error(error);
     return dataset;
@@ -250,6 +367,8 @@ EurocDataset ReadEurocDataset(const fs::path& path, const EurocReaderOptions& op
         log.Error(yaml, 0, "missing: a camera needs its calibration");
       } else if (sensor.kind == EurocSensorKind::kImu) {
         log.Error(yaml, 0, "missing: an IMU needs its rate and noise figures");
+      } else if (sensor.kind == EurocSensorKind::kDepth) {
+        log.Error(yaml, 0, "missing: a depth camera needs its calibration and depth_scale");
       } else if (sensor.kind != EurocSensorKind::kOther) {
         log.Warning(yaml, 0, "missing: T_BS taken as identity");
       }
@@ -282,6 +401,33 @@ EurocDataset ReadEurocDataset(const fs::path& path, const EurocReaderOptions& op
             },
             dataset.ground_truths);
         break;
+      case EurocSensorKind::kRange:
+        ReadStream(
+            sensor, dir, log,
+            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
+              return ReadEurocRangeCsv(csv, l, lines);
+            },
+            dataset.ranges);
+        break;
+      case EurocSensorKind::kAltitude:
+        ReadStream(
+            sensor, dir, log,
+            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
+              return ReadEurocAltitudeCsv(csv, l, lines);
+            },
+            dataset.altitudes);
+        break;
+      case EurocSensorKind::kNavdata:
+        ReadStream(
+            sensor, dir, log,
+            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
+              return ReadEurocNavdataCsv(csv, l, lines);
+            },
+            dataset.navdata);
+        break;
+      case EurocSensorKind::kDepth:
+        ReadDepthStream(sensor, dir, log, dataset);
+        break;
       case EurocSensorKind::kOther:
         dataset.other_sensors.push_back(name);
         log.Warning(Exists(yaml) ? yaml : dir, 0,
@@ -291,7 +437,9 @@ EurocDataset ReadEurocDataset(const fs::path& path, const EurocReaderOptions& op
     }
   }
   if (dataset.StreamNames().empty()) {
-    log.Error(dataset.mav0_dir, 0, "no camera, IMU, position or ground-truth sensor folder");
+    log.Error(dataset.mav0_dir, 0,
+              "no camera, IMU, position, ground-truth, sonar, altimeter, navdata or depth sensor "
+              "folder");
   }
   return dataset;
 }

@@ -44,6 +44,15 @@ std::string ImuSummary(const ImuCalibration& c) {
       c.noise.accel_random_walk, PoseSummary(c.T_body_imu));
 }
 
+std::string RangeSummary(const EurocRangeStream& s) {
+  std::size_t valid = 0;
+  for (const RangeSample& r : s.samples) valid += r.valid ? 1 : 0;
+  const double percent =
+      s.samples.empty() ? 0.0 : 100.0 * static_cast<double>(valid) / s.samples.size();
+  return fmt::format("{} of {} ranges valid ({:.1f} %); {}", valid, s.samples.size(), percent,
+                     PoseSummary(s.T_body_sensor));
+}
+
 }  // namespace
 
 StreamTiming ComputeStreamTiming(const std::vector<Timestamp>& stamps, double declared_rate_hz,
@@ -100,6 +109,28 @@ EurocDescription DescribeEurocDataset(const EurocDataset& dataset, double gap_pe
     d.streams.push_back({s.name, EurocSensorKind::kGroundTruth,
                          ComputeStreamTiming(StampsOf(s.samples), s.rate_hz, gap_periods),
                          PoseSummary(s.T_body_sensor)});
+  }
+  for (const auto& s : dataset.ranges) {
+    d.streams.push_back({s.name, EurocSensorKind::kRange,
+                         ComputeStreamTiming(StampsOf(s.samples), s.rate_hz, gap_periods),
+                         RangeSummary(s)});
+  }
+  for (const auto& s : dataset.altitudes) {
+    d.streams.push_back({s.name, EurocSensorKind::kAltitude,
+                         ComputeStreamTiming(StampsOf(s.samples), s.rate_hz, gap_periods),
+                         PoseSummary(s.T_body_sensor)});
+  }
+  for (const auto& s : dataset.navdata) {
+    d.streams.push_back(
+        {s.name, EurocSensorKind::kNavdata,
+         ComputeStreamTiming(StampsOf(s.samples), s.rate_hz, gap_periods),
+         "heading-frame velocity, roll pitch yaw, altitude; " + PoseSummary(s.T_body_sensor)});
+  }
+  for (const auto& s : dataset.depth_cameras) {
+    d.streams.push_back({s.name, EurocSensorKind::kDepth,
+                         ComputeStreamTiming(StampsOf(s.frames), s.rate_hz, gap_periods),
+                         fmt::format("16-bit depth, {:.6g} per m; {}", s.depth_scale,
+                                     CameraSummary(s.calibration))});
   }
   bool any = false;
   for (const auto& s : d.streams) {

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -235,11 +236,23 @@ void ReadImu(const YAML::Node& root, const fs::path& path, IssueLog& log, EurocS
   }
 }
 
+void ReadDepthScale(const YAML::Node& root, const fs::path& path, IssueLog& log,
+                    EurocSensorYaml& out) {
+  // Required: a depth PNG without its scale could be millimetres or anything else.
+  Try(path, log, [&] {
+    out.depth_scale = PositiveOf(Require(root, "depth_scale", path), "depth_scale", path);
+  });
+}
+
 EurocSensorKind KindFromSensorType(const std::string& sensor_type, const std::string& name) {
   if (sensor_type == "camera") return EurocSensorKind::kCamera;
   if (sensor_type == "imu") return EurocSensorKind::kImu;
   if (sensor_type == "position") return EurocSensorKind::kPosition;
   if (sensor_type == "visual-inertial") return EurocSensorKind::kGroundTruth;
+  if (sensor_type == "range") return EurocSensorKind::kRange;
+  if (sensor_type == "altimeter") return EurocSensorKind::kAltitude;
+  if (sensor_type == "navdata") return EurocSensorKind::kNavdata;
+  if (sensor_type == "depth") return EurocSensorKind::kDepth;
   return EurocSensorKindFromName(name);
 }
 
@@ -255,6 +268,14 @@ const char* EurocSensorKindName(EurocSensorKind kind) {
       return "position";
     case EurocSensorKind::kGroundTruth:
       return "ground truth";
+    case EurocSensorKind::kRange:
+      return "range";
+    case EurocSensorKind::kAltitude:
+      return "altitude";
+    case EurocSensorKind::kNavdata:
+      return "navdata";
+    case EurocSensorKind::kDepth:
+      return "depth";
     case EurocSensorKind::kOther:
       break;
   }
@@ -263,10 +284,19 @@ const char* EurocSensorKindName(EurocSensorKind kind) {
 
 EurocSensorKind EurocSensorKindFromName(const std::string& folder_name) {
   auto starts_with = [&](const char* prefix) { return folder_name.rfind(prefix, 0) == 0; };
+  constexpr std::string_view kDepthSuffix = "_depth";
+  if (folder_name.size() > kDepthSuffix.size() &&
+      std::string_view(folder_name).substr(folder_name.size() - kDepthSuffix.size()) ==
+          kDepthSuffix) {
+    return EurocSensorKind::kDepth;
+  }
   if (starts_with("cam")) return EurocSensorKind::kCamera;
   if (starts_with("imu")) return EurocSensorKind::kImu;
   if (starts_with("leica")) return EurocSensorKind::kPosition;
   if (starts_with("state_groundtruth_estimate")) return EurocSensorKind::kGroundTruth;
+  if (starts_with("sonar")) return EurocSensorKind::kRange;
+  if (starts_with("altimeter")) return EurocSensorKind::kAltitude;
+  if (starts_with("navdata")) return EurocSensorKind::kNavdata;
   return EurocSensorKind::kOther;
 }
 
@@ -314,8 +344,15 @@ EurocSensorYaml ParseEurocSensorYaml(const std::string& text, const fs::path& ya
     case EurocSensorKind::kImu:
       ReadImu(root, yaml, log, out);
       break;
+    case EurocSensorKind::kDepth:
+      ReadCamera(root, yaml, log, out);
+      ReadDepthScale(root, yaml, log, out);
+      break;
     case EurocSensorKind::kPosition:
     case EurocSensorKind::kGroundTruth:
+    case EurocSensorKind::kRange:
+    case EurocSensorKind::kAltitude:
+    case EurocSensorKind::kNavdata:
     case EurocSensorKind::kOther:
       if (root["rate_hz"]) {
         Try(yaml, log, [&] { out.rate_hz = PositiveOf(root["rate_hz"], "rate_hz", yaml); });

@@ -5,7 +5,9 @@
 //                 orthonormal to 1e-6), rate_hz where stated;
 //   camera:       resolution, camera_model, intrinsics (fu fv cu cv), distortion_model,
 //                 distortion_coefficients -> CameraCalibration (camera from CreateCamera);
-//   imu:          gyroscope/accelerometer noise density and random walk -> ImuCalibration.
+//   imu:          gyroscope/accelerometer noise density and random walk -> ImuCalibration;
+//   depth:        the camera keys plus depth_scale (PNG value per metre, > 0) -> CameraCalibration;
+//   range, altimeter, navdata: T_BS and rate_hz only.
 // EuRoC files start with the OpenCV directive "%YAML:1.0", which yaml-cpp rejects; it is blanked
 // before parsing so that line numbers stay those of the file. Numbers are parsed strictly
 // (no NaN/inf). Errors read "sensor.yaml:LINE: what is wrong" (line 0 = missing key).
@@ -19,25 +21,41 @@
 
 namespace mavis::io {
 
-enum class EurocSensorKind { kCamera, kImu, kPosition, kGroundTruth, kOther };
+// kRange (sonar), kAltitude (altimeter), kNavdata (onboard velocity) and kDepth (16-bit depth
+// images beside a camera) are mavis extensions of the layout (docs/io.md), written by the
+// simulator's export.
+enum class EurocSensorKind {
+  kCamera,
+  kImu,
+  kPosition,
+  kGroundTruth,
+  kRange,
+  kAltitude,
+  kNavdata,
+  kDepth,
+  kOther
+};
 
-// "camera", "imu", "position", "ground truth", "other".
+// "camera", "imu", "position", "ground truth", "range", "altitude", "navdata", "depth", "other".
 const char* EurocSensorKindName(EurocSensorKind kind);
 
-// The kind a folder name implies: cam* camera, imu* imu, leica* position,
-// state_groundtruth_estimate* ground truth; anything else kOther.
+// The kind a folder name implies: *_depth depth (checked first: cam0_depth is not a camera),
+// cam* camera, imu* imu, leica* position, state_groundtruth_estimate* ground truth, sonar* range,
+// altimeter* altitude, navdata* navdata; anything else kOther.
 EurocSensorKind EurocSensorKindFromName(const std::string& folder_name);
 
 struct EurocSensorYaml {
   std::string name;  // the sensor folder's name, e.g. "cam0"
-  // From sensor_type (camera, imu, position, visual-inertial), else from the folder name.
+  // From sensor_type (camera, imu, position, visual-inertial, range, altimeter, navdata, depth),
+  // else from the folder name.
   EurocSensorKind kind = EurocSensorKind::kOther;
   std::string sensor_type;  // as written
   std::string comment;
   SE3d T_body_sensor;        // T_BS; identity when the file has none (kOther only)
   double rate_hz = 0.0;      // 0 when the file states none
-  CameraCalibration camera;  // kCamera only; camera.camera stays null when the yaml was bad
+  CameraCalibration camera;  // kCamera and kDepth; camera.camera stays null when the yaml was bad
   ImuCalibration imu;        // kImu only
+  double depth_scale = 0.0;  // kDepth only: stored PNG value per metre (1000: millimetres)
 };
 
 // Reads `yaml` for the sensor folder `name`. Problems go to `log` (see IssueLog); in collecting

@@ -4,6 +4,7 @@ set(MAVIS_IO_EUROC_SRCS
   euroc_check.cc
   euroc_csv.cc
   euroc_dataset.cc
+  euroc_depth.cc
   euroc_describe.cc
   euroc_sensor_yaml.cc
   euroc_writer.cc

@@ -49,6 +49,15 @@ SensorPlayer::SensorPlayer(std::shared_ptr<const EurocDataset> dataset,
   for (std::size_t i = 0; i < dataset_->positions.size(); ++i) {
     if (played(dataset_->positions[i].name)) cursors_.push_back({Kind::kPosition, i});
   }
+  for (std::size_t i = 0; i < dataset_->ranges.size(); ++i) {
+    if (played(dataset_->ranges[i].name)) cursors_.push_back({Kind::kRange, i});
+  }
+  for (std::size_t i = 0; i < dataset_->altitudes.size(); ++i) {
+    if (played(dataset_->altitudes[i].name)) cursors_.push_back({Kind::kAltitude, i});
+  }
+  for (std::size_t i = 0; i < dataset_->navdata.size(); ++i) {
+    if (played(dataset_->navdata[i].name)) cursors_.push_back({Kind::kNavdata, i});
+  }
   for (std::size_t i = 0; i < dataset_->cameras.size(); ++i) {
     if (played(dataset_->cameras[i].name)) cursors_.push_back({Kind::kCamera, i});
   }
@@ -101,6 +110,12 @@ std::size_t SensorPlayer::StreamSize(const Cursor& c) const {
       return dataset_->ground_truths[c.stream].samples.size();
     case Kind::kPosition:
       return dataset_->positions[c.stream].samples.size();
+    case Kind::kRange:
+      return dataset_->ranges[c.stream].samples.size();
+    case Kind::kAltitude:
+      return dataset_->altitudes[c.stream].samples.size();
+    case Kind::kNavdata:
+      return dataset_->navdata[c.stream].samples.size();
     case Kind::kCamera:
       return dataset_->cameras[c.stream].frames.size();
   }
@@ -115,6 +130,12 @@ Timestamp SensorPlayer::StampAt(const Cursor& c, std::size_t i) const {
       return dataset_->ground_truths[c.stream].samples[i].t_ns;
     case Kind::kPosition:
       return dataset_->positions[c.stream].samples[i].t_ns;
+    case Kind::kRange:
+      return dataset_->ranges[c.stream].samples[i].t_ns;
+    case Kind::kAltitude:
+      return dataset_->altitudes[c.stream].samples[i].t_ns;
+    case Kind::kNavdata:
+      return dataset_->navdata[c.stream].samples[i].t_ns;
     case Kind::kCamera:
       return dataset_->cameras[c.stream].frames[i].t_ns;
   }
@@ -124,8 +145,8 @@ Timestamp SensorPlayer::StampAt(const Cursor& c, std::size_t i) const {
 std::size_t SensorPlayer::NextCursor() const {
   std::size_t best = std::numeric_limits<std::size_t>::max();
   Timestamp best_t = 0;
-  // Cursors are in rank order (IMU, ground truth, positions, cameras), so the first minimum wins
-  // ties.
+  // Cursors are in rank order (IMU, ground truth, positions, ranges, altitudes, navdata,
+  // cameras), so the first minimum wins ties.
   for (std::size_t k = 0; k < cursors_.size(); ++k) {
     const Cursor& c = cursors_[k];
     if (c.next >= c.end) continue;
@@ -159,6 +180,15 @@ std::optional<Measurement> SensorPlayer::Next() {
       break;
     case Kind::kPosition:
       m = dataset_->positions[c.stream].samples[i];
+      break;
+    case Kind::kRange:
+      m = dataset_->ranges[c.stream].samples[i];
+      break;
+    case Kind::kAltitude:
+      m = dataset_->altitudes[c.stream].samples[i];
+      break;
+    case Kind::kNavdata:
+      m = dataset_->navdata[c.stream].samples[i];
       break;
     case Kind::kCamera: {
       const EurocCameraStream& camera = dataset_->cameras[c.stream];

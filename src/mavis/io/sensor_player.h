@@ -2,14 +2,16 @@
 
 // SensorPlayer: replays the streams of an EuRoC dataset as one time-ordered Measurement stream
 // (DESIGN.md section 2), the way the simulator produces them: IMU samples, camera frames
-// (ImageFrame, image read only when the frame is emitted), position fixes (leica0) and ground
-// truth.
+// (ImageFrame, image read only when the frame is emitted), position fixes (leica0), ground
+// truth, and mavis' sonar ranges (RangeSample), altitudes (AltitudeSample) and navdata
+// (NavdataSample). Depth folders are not played (no Measurement type carries depth); their
+// names may still be in skip_streams.
 //
-// Order: by timestamp; at equal stamps IMU before ground truth before positions before cameras
-// (so an estimator
-// has the IMU up to a frame when the frame arrives), then by the stream's order in the dataset
-// (cam0 before cam1). The window is [start, stop): start and stop are absolute stamps or
-// offsets in seconds from the first stamp of the played streams.
+// Order: by timestamp; at equal stamps IMU, ground truth, positions, ranges, altitudes, navdata,
+// then cameras (so an estimator has the IMU and the sonar up to a frame when the frame arrives),
+// then by the stream's order in the dataset (cam0 before cam1). The window is [start, stop):
+// start and stop are absolute stamps or offsets in seconds from the first stamp of the played
+// streams.
 
 #include <cstddef>
 #include <memory>
@@ -56,12 +58,16 @@ class SensorPlayer {
   const EurocDataset& dataset() const { return *dataset_; }
 
  private:
+  // Value = rank at equal stamps.
   enum class Kind {
     kImu = 0,
     kGroundTruth = 1,
     kPosition = 2,
-    kCamera = 3
-  };  // value = rank at equal stamps
+    kRange = 3,
+    kAltitude = 4,
+    kNavdata = 5,
+    kCamera = 6
+  };
   struct Cursor {
     Kind kind;
     std::size_t stream = 0;  // index into the dataset's vector of that kind
