@@ -1,3 +1,3 @@
 mavis_add_library(features
-  SRCS image_pyramid.cc
-  DEPS mavis::base mavis::cameras opencv_core opencv_imgproc)
+  SRCS image_pyramid.cc grid_detector.cc klt_tracker.cc feature_tracker.cc
+  DEPS mavis::base mavis::cameras opencv_core opencv_imgproc opencv_video)

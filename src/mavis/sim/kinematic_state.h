@@ -6,12 +6,12 @@
 
 #include <Eigen/Core>
 
+#include "mavis/base/constants.h"
 #include "mavis/base/timestamp.h"
 #include "mavis/geometry/se3.h"
 
 namespace mavis::sim {
 
-inline constexpr double kStandardGravity = 9.80665;  // m/s^2, along -z of the world
 
 struct KinematicState {
   Timestamp t_ns = 0;
