@@ -8,7 +8,7 @@ foreach(_src sim_export.cc progress_bar.cc run_folder.cc vo_flight.cc vo_flight_
     list(APPEND _pipeline_srcs ${_src})
   endif()
 endforeach()
-set(_pipeline_deps mavis::base mavis::geometry mavis::sensors mavis::io mavis::sim mavis::eval
+set(_pipeline_deps mavis::base mavis::geometry mavis::sensors mavis::io mavis::sim mavis::eval yaml-cpp
     nlohmann_json::nlohmann_json)
 foreach(_module vo fusion control)
   if(TARGET mavis::${_module})
