@@ -12,7 +12,6 @@
 
 namespace mavis::sim {
 
-
 struct KinematicState {
   Timestamp t_ns = 0;
   SE3d T_world_body;
