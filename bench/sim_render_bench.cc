@@ -85,7 +85,7 @@ void BM_RenderGrey(benchmark::State& state) {
                  (samples > 1 ? " blur" + std::to_string(samples) : ""));
 }
 BENCHMARK(BM_RenderGrey)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {1, 8}})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {1, 4, 8}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
