@@ -9,6 +9,8 @@ packages=(
   # libraries (DESIGN.md section 4)
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   libfmt-dev nlohmann-json3-dev libtbb-dev
+  # reconstruction: 2D constrained Delaunay (CGAL), Poisson surface (Open3D)
+  libcgal-dev libopen3d-dev
   # simulator: OpenGL through a surfaceless EGL context (Mesa llvmpipe or a GPU), Embree rays,
   # mesh files through assimp
   libegl-dev libgl-dev libegl1-mesa-dev libgl1-mesa-dri libgles-dev libembree-dev libassimp-dev

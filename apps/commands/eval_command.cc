@@ -1,9 +1,18 @@
-// `mavis eval ate|rpe REF EST`: trajectory metrics with evo's definitions (docs/eval.md).
+// `mavis eval ate|rpe REF EST`: trajectory metrics with evo's definitions (docs/eval.md);
+// `mavis eval model MODEL GROUND_TRUTH`: surface accuracy and completeness (docs/mvs.md).
 
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mavis/base/errors.h"
+#include "mavis/eval/model_accuracy.h"
+#include "mavis/io/ply.h"
 
 #include "commands/commands.h"
 #include "commands/eval_report.h"
@@ -107,11 +116,93 @@ void AddCommonOptions(CLI::App* cmd, EvalArgs* args) {
   cmd->add_flag("--no-figure", args->no_figure, "do not call the plotting script");
 }
 
+struct ModelArgs {
+  std::string model;
+  std::string ground_truth;
+  eval::ModelAccuracyOptions options;
+  std::string json;
+  std::string accuracy_reference;
+};
+
+void RunEvalModel(const ModelArgs& args) {
+  args.options.Check();
+  const TriangleMesh model = io::ReadPlyMesh(args.model);
+  if (model.vertices.empty()) throw InputError(args.model, 0, "the model has no vertices");
+  const TriangleMesh gt = io::ReadPlyMesh(args.ground_truth);
+  if (gt.triangles.empty()) {
+    throw InputError(args.ground_truth, 0, "the ground truth must be a mesh with faces");
+  }
+  TriangleMesh reference;
+  if (!args.accuracy_reference.empty()) {
+    reference = io::ReadPlyMesh(args.accuracy_reference);
+    if (reference.triangles.empty()) {
+      throw InputError(args.accuracy_reference, 0, "the accuracy reference must have faces");
+    }
+  }
+  const eval::ModelAccuracy a = eval::EvaluateModelAccuracy(
+      model, gt, args.options, args.accuracy_reference.empty() ? nullptr : &reference);
+  fmt::print("model         {} ({} vertices, {} faces)\n", args.model, model.vertices.size(),
+             model.triangles.size());
+  fmt::print("ground truth  {} ({} faces)\n", args.ground_truth, gt.triangles.size());
+  fmt::print("samples       {} model ({} cropped), {} ground truth, spacing {:.4f} m\n",
+             a.num_model_samples, a.num_cropped_samples, a.num_gt_samples, a.sample_spacing_m);
+  fmt::print("accuracy      mean {:.4f} m, RMS {:.4f} m, median {:.4f} m, 90% {:.4f} m\n", a.mean_m,
+             a.rms_m, a.median_m, a.p90_m);
+  fmt::print("completeness  {:.1f} % within tau = {} m, {:.1f} % within 2 tau\n",
+             100.0 * a.completeness_tau, a.tau_m, 100.0 * a.completeness_2tau);
+  if (!args.json.empty()) {
+    const nlohmann::json j = {{"model", args.model},
+                              {"ground_truth", args.ground_truth},
+                              {"tau_m", a.tau_m},
+                              {"sample_spacing_m", a.sample_spacing_m},
+                              {"mean_m", a.mean_m},
+                              {"rms_m", a.rms_m},
+                              {"median_m", a.median_m},
+                              {"p90_m", a.p90_m},
+                              {"model_within_tau", a.model_within_tau},
+                              {"completeness_tau", a.completeness_tau},
+                              {"completeness_2tau", a.completeness_2tau},
+                              {"completeness_mean_m", a.completeness_mean_m},
+                              {"num_model_samples", a.num_model_samples},
+                              {"num_cropped_samples", a.num_cropped_samples},
+                              {"num_gt_samples", a.num_gt_samples}};
+    std::ofstream out(args.json);
+    if (!out) throw InputError(args.json, 0, "cannot write the JSON file");
+    out << j.dump(2) << "\n";
+  }
+}
+
+void AddModelCommand(CLI::App* eval) {
+  auto args = std::make_shared<ModelArgs>();
+  CLI::App* cmd = eval->add_subcommand(
+      "model", "Surface accuracy (model -> ground truth) and completeness (ground truth -> model)");
+  cmd->add_option("MODEL", args->model, "reconstructed mesh or point cloud (PLY)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("GROUND_TRUTH", args->ground_truth, "ground-truth mesh (PLY with faces)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--tau", args->options.tau_m, "completeness threshold tau, m (also 2 tau)")
+      ->capture_default_str();
+  cmd->add_option("--spacing", args->options.sample_spacing_m,
+                  "surface sample spacing, m (0: tau / 2)")
+      ->capture_default_str();
+  cmd->add_option("--crop-margin", args->options.crop_margin_m,
+                  "ignore model parts outside the ground truth's box grown by this, m (< 0: none)")
+      ->capture_default_str();
+  cmd->add_option("--accuracy-reference", args->accuracy_reference,
+                  "measure accuracy against this mesh (e.g. the whole scene) instead")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--seed", args->options.seed, "sampling seed")->capture_default_str();
+  cmd->add_option("--json", args->json, "also write the numbers to this JSON file");
+  cmd->callback([args] { RunEvalModel(*args); });
+}
+
 }  // namespace
 
 void RegisterEvalCommand(CLI::App& app) {
-  CLI::App* eval =
-      app.add_subcommand("eval", "Trajectory metrics: ATE and RPE as evo computes them");
+  CLI::App* eval = app.add_subcommand(
+      "eval", "Metrics: trajectories (ATE and RPE as evo computes them) and surface models");
   eval->require_subcommand(1);
 
   auto ate_args = std::make_shared<EvalArgs>();
@@ -135,6 +226,8 @@ void RegisterEvalCommand(CLI::App& app) {
   rpe->add_flag("--pairs-from-reference", rpe_args->pairs_from_reference,
                 "choose the pairs on the reference instead of the estimate");
   rpe->callback([rpe_args] { RunEvalRpe(*rpe_args); });
+
+  AddModelCommand(eval);
 }
 
 }  // namespace mavis::apps
