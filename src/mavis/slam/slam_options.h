@@ -1,0 +1,92 @@
+#pragma once
+
+// SlamOptions: every constant of the monocular SLAM, defaulting to the thesis' values
+// (thesis-notes.md section 2.3) scaled where they are pixel sizes of a 640x480-class image.
+
+#include <cstdint>
+
+#include "mavis/features/feature_tracker.h"
+
+namespace mavis::slam {
+
+// The KLT front end of the SLAM: ~300 corners at least 10 px apart (thesis: 512 and 10 px; 300
+// keep the per-frame cost within the 8 ms budget at 752x480), a 21x21 window over 4 levels
+// (thesis: 31x31 over 3; the smaller window with one more level reaches the same motion at half
+// the cost) and a forward-backward check.
+inline features::FeatureTrackerOptions DefaultSlamTrackerOptions() {
+  features::FeatureTrackerOptions o;
+  o.detector.max_features = 300;
+  o.detector.min_distance_px = 10.0;
+  o.detector.border_px = 8;
+  o.detector.min_corner_gradient = 3.0;
+  o.klt.window_size_px = 21;
+  o.klt.num_levels = 4;
+  o.klt.max_iterations = 20;
+  o.klt.epsilon_px = 0.03;
+  o.klt.max_forward_backward_error_px = 1.0;
+  o.klt.border_px = 4.0;
+  return o;
+}
+
+struct SlamOptions {
+  // detector, klt and min_track_distance_px are used; tracker.detect_interval is not (below).
+  features::FeatureTrackerOptions tracker = DefaultSlamTrackerOptions();
+  int detect_interval = 5;  // re-detect every 5 frames (and whenever mapped tracks run short)
+
+  // Initialisation (two keyframes)
+  double init_min_parallax_deg = 2.0;
+  int init_min_inliers = 80;
+  double init_max_error_px = 2.0;
+  double init_max_behind_ratio = 0.2;
+  double init_min_metric_translation_m = 0.05;  // with the metric hook only
+  double init_max_direction_error_deg = 30.0;   // with the metric hook only
+  // The first keyframe candidate is replaced by the current frame when fewer than this
+  // fraction of its tracks still live (the pair would have too few spanning tracks).
+  double init_min_surviving_ratio = 0.5;
+
+  // Tracking
+  double max_reprojection_error_px = 10.0;   // MAX_REPROJECT_ERR
+  double small_reprojection_error_px = 5.0;  // SMALL_REPROJECT_ERR
+  int outlier_frames_to_false = 10;          // frmNumOutlier
+  double max_outlier_ratio = 0.6;
+  double min_track_ratio = 0.6;  // fewer surviving mapped tracks: failure
+  int min_pose_inliers = 20;
+  double pose_huber_px = 2.0;
+
+  // Keyframes
+  int keyframe_min_frames = 10;
+  double keyframe_baseline_ratio = 0.5;  // of the running mean baseline (last 20 keyframes)
+  double keyframe_old_point_ratio = 0.6;
+  double keyframe_new_point_ratio = 0.3;
+  int keyframe_active = 5;  // nNearestKeyFrm: the baseline rule looks at the last 5 keyframes
+  // Beyond the thesis: a keyframe is also made (after keyframe_min_frames / 2 frames) when
+  // fewer mapped tracks than this remain, so that new points arrive before tracking fails.
+  int keyframe_min_mapped_tracks = 80;
+
+  // Mapping
+  double triangulation_min_angle_deg = 3.0;  // thesis MIN_TRI_ANGLE 5; see docs for the tuning
+  double triangulation_max_error_px = 4.0;   // thesis 6 px at 320x240-class video
+  double triangulation_sigma_px = 1.414;     // DETECT_ERR_VAR = 2 px^2
+  int local_ba_free_keyframes = 5;
+  int local_ba_fixed_keyframes = 2;
+  int local_ba_iterations = 30;
+  double ba_huber_px = 2.0;
+  double redundant_keyframe_ratio = 0.9;  // keyframes whose points 90 % others see are culled
+  bool mapping_thread = true;             // false: deterministic single-thread mode
+
+  // Relocalisation
+  int thumbnail_width_px = 100;
+  double max_thumbnail_cost = 55.0;  // RMS grey-level difference of the zero-mean thumbnails
+  int reloc_candidates = 3;          // best keyframes by thumbnail cost that are tried
+  int reloc_max_features = 1000;     // FAST corners described in the query image
+  int reloc_fast_threshold = 20;
+  double reloc_match_ratio = 0.8;  // Lowe's ratio on Hamming distances
+  int reloc_min_matches = 30;
+  double reloc_pnp_error_px = 5.0;
+  int reloc_pnp_iterations = 100;
+
+  std::uint64_t seed = 1;
+  void Check() const;  // InvalidOptions naming the option that is out of range
+};
+
+}  // namespace mavis::slam
