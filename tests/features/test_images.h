@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -73,6 +74,42 @@ inline cv::Mat Shifted(const cv::Mat& image, double du, double dv) {
   cv::Mat out;
   cv::warpAffine(image, out, M, image.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT_101);
   return out;
+}
+
+// A texture with structure at several scales (cells of 3 to 40 px, added), for detectors and
+// descriptors that must survive a change of scale; in [10, 245].
+inline cv::Mat MultiScaleTexture(int width, int height, std::uint64_t seed) {
+  cv::Mat sum = cv::Mat::zeros(height, width, CV_32F);
+  const int cells[] = {3, 7, 15, 40};
+  const double weights[] = {0.6, 1.0, 1.0, 0.8};
+  for (int k = 0; k < 4; ++k) {
+    cv::Mat t;
+    RandomTexture(width, height, seed * 17 + k, cells[k]).convertTo(t, CV_32F);
+    sum += weights[k] * t;
+  }
+  cv::normalize(sum, sum, 10.0, 245.0, cv::NORM_MINMAX);
+  cv::Mat out;
+  sum.convertTo(out, CV_8U);
+  return out;
+}
+
+// The similarity (2x3) that rotates by angle_rad and scales by `scale` about the image centre.
+inline cv::Mat SimilarityAboutCentre(const cv::Size& size, double angle_rad, double scale) {
+  const cv::Point2f centre(0.5f * (size.width - 1), 0.5f * (size.height - 1));
+  // getRotationMatrix2D turns counter-clockwise on screen for positive degrees (v down).
+  return cv::getRotationMatrix2D(centre, -angle_rad * 180.0 / CV_PI, scale);
+}
+
+inline cv::Mat Warped(const cv::Mat& image, const cv::Mat& M) {
+  cv::Mat out;
+  cv::warpAffine(image, out, M, image.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
+
+inline Eigen::Vector2d Apply(const cv::Mat& M, const Eigen::Vector2d& p) {
+  return Eigen::Vector2d(
+      M.at<double>(0, 0) * p.x() + M.at<double>(0, 1) * p.y() + M.at<double>(0, 2),
+      M.at<double>(1, 0) * p.x() + M.at<double>(1, 1) * p.y() + M.at<double>(1, 2));
 }
 
 }  // namespace mavis::features::testing

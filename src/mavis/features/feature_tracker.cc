@@ -38,7 +38,8 @@ const std::vector<FeatureTrack>& FeatureTracker::Process(const cv::Mat& image,
       predicted.reserve(prev_uv.size());
       for (const Eigen::Vector2d& uv : prev_uv) predicted.push_back(predict(uv));
     }
-    const std::vector<KltPoint> tracked = klt_.Track(prev_pyramid_, pyramid, prev_uv, predicted);
+    const std::vector<KltPoint> tracked =
+        klt_.Track(prev_pyramid_, pyramid, prev_uv, predicted, &stats_.gain);
     std::vector<FeatureTrack> alive;
     alive.reserve(tracks_.size());
     for (size_t i = 0; i < tracks_.size(); ++i) {

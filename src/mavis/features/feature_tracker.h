@@ -54,6 +54,7 @@ struct FeatureTrackerStats {
   int num_fb_rejected = 0;   // KltStatus::kForwardBackward
   int num_thinned = 0;       // dropped for crowding
   int num_detected = 0;      // new tracks
+  KltGain gain{};  // brightness change into the new frame (identity unless klt.gain_compensation)
 };
 
 class FeatureTracker {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <numeric>
 
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mavis/base/errors.h"
@@ -98,6 +99,10 @@ void GridDetectorOptions::Check() const {
     throw InvalidOptions(fmt::format("invalid option: block_size = {}, must be odd", block_size));
   }
   MAVIS_CHECK_OPTION_GE(border_px, 0);
+  MAVIS_CHECK_OPTION_GE(fast_threshold, 1);
+  MAVIS_CHECK_OPTION_LE(fast_threshold, 254);
+  MAVIS_CHECK_OPTION_GE(subpixel_half_window_px, 2);
+  MAVIS_CHECK_OPTION_LE(subpixel_half_window_px, 15);
 }
 
 int DetectorGrid::CellOf(const Eigen::Vector2d& uv) const {
@@ -119,6 +124,24 @@ double GridDetector::GradientToScore(double gradient) {
   return 4.0 * g * g;
 }
 
+void GridDetector::Refine(const cv::Mat& image, std::vector<Corner>* corners) const {
+  std::vector<cv::Point2f> points;
+  points.reserve(corners->size());
+  for (const Corner& c : *corners) {
+    points.emplace_back(static_cast<float>(c.uv_px.x()), static_cast<float>(c.uv_px.y()));
+  }
+  const int h = options_.subpixel_half_window_px;
+  cv::cornerSubPix(image, points, cv::Size(h, h), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d refined(points[i].x, points[i].y);
+    // A saddle-free window (an edge) lets the refinement slide along it: keep the pixel.
+    if (refined.allFinite() && (refined - (*corners)[i].uv_px).cwiseAbs().maxCoeff() <= h) {
+      (*corners)[i].uv_px = refined;
+    }
+  }
+}
+
 DetectorGrid GridDetector::Grid(const cv::Size& image_size) const {
   MAVIS_CHECK(image_size.width > 0 && image_size.height > 0, "empty image size");
   double cell = options_.cell_size_px;
@@ -134,10 +157,15 @@ DetectorGrid GridDetector::Grid(const cv::Size& image_size) const {
 }
 
 std::vector<Corner> GridDetector::Detect(const cv::Mat& image,
-                                         std::span<const Eigen::Vector2d> existing) const {
+                                         std::span<const Eigen::Vector2d> existing,
+                                         const cv::Mat& mask) const {
   MAVIS_CHECK(!image.empty(), "GridDetector needs a non-empty image");
   MAVIS_CHECK(image.type() == CV_8UC1, "GridDetector needs an 8-bit grey image, got {}",
               cv::typeToString(image.type()));
+  MAVIS_CHECK(mask.empty() || (mask.type() == CV_8UC1 && mask.size() == image.size()),
+              "GridDetector mask must be CV_8UC1 of the image size {}x{}, got {} {}x{}", image.cols,
+              image.rows, cv::typeToString(mask.type()), mask.cols, mask.rows);
+  auto allowed = [&](int u, int v) { return mask.empty() || mask.at<unsigned char>(v, u) != 0; };
   const DetectorGrid grid = Grid(image.size());
   const int budget = options_.max_features - static_cast<int>(existing.size());
   if (budget <= 0) return {};
@@ -167,39 +195,76 @@ std::vector<Corner> GridDetector::Detect(const cv::Mat& image,
 
   std::vector<CellCandidates> cells;
   cells.reserve(empty_cells.size());
-  double best_score = 0.0;
   const double floor_score = GradientToScore(options_.min_corner_gradient);
+  const bool fast_response =
+      options_.method == CornerMethod::kFast && options_.fast_score == FastScore::kFastResponse;
   std::vector<float> score;
-  for (int c : empty_cells) {
-    const cv::Rect rect = cell_rect(c);
-    if (rect.width <= 0 || rect.height <= 0) continue;
-    // Scores on the cell plus a one-pixel ring, for the local-maximum test at its edge.
-    const cv::Rect ring(rect.x - 1, rect.y - 1, rect.width + 2, rect.height + 2);
-    MinEigenScores(image, ring, options_.block_size, &score);
-    auto at = [&](int u, int v) { return score[(v - ring.y) * ring.width + (u - ring.x)]; };
-    CellCandidates candidates{.cell = c, .corners = {}};
-    for (int v = rect.y; v < rect.y + rect.height; ++v) {
-      for (int u = rect.x; u < rect.x + rect.width; ++u) {
-        const float s = at(u, v);
-        if (s <= 0.0f || s < floor_score) continue;
-        const bool is_max = s >= at(u - 1, v - 1) && s >= at(u, v - 1) && s >= at(u + 1, v - 1) &&
-                            s >= at(u - 1, v) && s >= at(u + 1, v) && s >= at(u - 1, v + 1) &&
-                            s >= at(u, v + 1) && s >= at(u + 1, v + 1);
-        if (is_max) candidates.corners.push_back({Eigen::Vector2d(u, v), static_cast<double>(s)});
+  if (options_.method == CornerMethod::kShiTomasi) {
+    for (int c : empty_cells) {
+      const cv::Rect rect = cell_rect(c);
+      if (rect.width <= 0 || rect.height <= 0) continue;
+      // Scores on the cell plus a one-pixel ring, for the local-maximum test at its edge.
+      const cv::Rect ring(rect.x - 1, rect.y - 1, rect.width + 2, rect.height + 2);
+      MinEigenScores(image, ring, options_.block_size, &score);
+      auto at = [&](int u, int v) { return score[(v - ring.y) * ring.width + (u - ring.x)]; };
+      CellCandidates candidates{.cell = c, .corners = {}};
+      for (int v = rect.y; v < rect.y + rect.height; ++v) {
+        for (int u = rect.x; u < rect.x + rect.width; ++u) {
+          const float s = at(u, v);
+          if (s <= 0.0f || s < floor_score || !allowed(u, v)) continue;
+          const bool is_max = s >= at(u - 1, v - 1) && s >= at(u, v - 1) && s >= at(u + 1, v - 1) &&
+                              s >= at(u - 1, v) && s >= at(u + 1, v) && s >= at(u - 1, v + 1) &&
+                              s >= at(u, v + 1) && s >= at(u + 1, v + 1);
+          if (is_max) {
+            candidates.corners.push_back({Eigen::Vector2d(u, v), static_cast<double>(s)});
+          }
+        }
       }
+      if (!candidates.corners.empty()) cells.push_back(std::move(candidates));
     }
-    if (candidates.corners.empty()) continue;
+  } else {
+    // One segment test over the whole image (with its own non-maximum suppression), then the
+    // corners are binned into the empty cells.
+    std::vector<cv::KeyPoint> keypoints;
+    cv::FAST(image, keypoints, options_.fast_threshold, /*nonmaxSuppression=*/true);
+    std::vector<int> slot(grid.num_cells(), -1);
+    for (const cv::KeyPoint& kp : keypoints) {
+      const int u = cvRound(kp.pt.x);
+      const int v = cvRound(kp.pt.y);
+      if (!valid.contains(cv::Point(u, v)) || !allowed(u, v)) continue;
+      const Eigen::Vector2d uv(u, v);
+      const int c = grid.CellOf(uv);
+      if (!taken[c].empty()) continue;
+      double s = kp.response;
+      if (!fast_response) {
+        MinEigenScores(image, cv::Rect(u, v, 1, 1), options_.block_size, &score);
+        s = score[0];
+        if (s <= 0.0 || s < floor_score) continue;
+      }
+      if (slot[c] < 0) {
+        slot[c] = static_cast<int>(cells.size());
+        cells.push_back({.cell = c, .corners = {}});
+      }
+      cells[slot[c]].corners.push_back({uv, s});
+    }
+    // cv::FAST reports corners row by row, so the cells come in image order; make it row-major
+    // cell order as for Shi–Tomasi.
+    std::sort(cells.begin(), cells.end(),
+              [](const CellCandidates& a, const CellCandidates& b) { return a.cell < b.cell; });
+  }
+  double best_score = 0.0;
+  for (CellCandidates& candidates : cells) {
     const int keep = std::min<int>(kCandidatesPerCell, static_cast<int>(candidates.corners.size()));
     std::partial_sort(candidates.corners.begin(), candidates.corners.begin() + keep,
                       candidates.corners.end(),
                       [](const Corner& a, const Corner& b) { return a.score > b.score; });
     candidates.corners.resize(keep);
     best_score = std::max(best_score, candidates.corners.front().score);
-    cells.push_back(std::move(candidates));
   }
 
-  const double threshold =
-      std::max(options_.quality_level * best_score, GradientToScore(options_.min_corner_gradient));
+  const double threshold = fast_response
+                               ? options_.quality_level * best_score
+                               : std::max(options_.quality_level * best_score, floor_score);
   // Strongest cells first (as goodFeaturesToTrack), so a weak corner never blocks a strong one.
   std::stable_sort(cells.begin(), cells.end(),
                    [](const CellCandidates& a, const CellCandidates& b) {
@@ -238,6 +303,7 @@ std::vector<Corner> GridDetector::Detect(const cv::Mat& image,
   std::vector<Corner> corners;
   corners.reserve(accepted.size());
   for (const auto& [cell, corner] : accepted) corners.push_back(corner);
+  if (options_.subpixel && !corners.empty()) Refine(image, &corners);
   return corners;
 }
 

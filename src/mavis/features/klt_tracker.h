@@ -17,6 +17,15 @@
 // at the start point moved by (forward result - prediction), so that a prediction which
 // bridged a motion beyond the pyramid's reach is bridged back. Pixels: OpenCV convention
 // (docs/conventions.md).
+//
+// Gain compensation (option gain_compensation, off by default): OpenCV's LK assumes constant
+// brightness, so an exposure change (auto-exposure of a MAV camera) biases or breaks it. With
+// the option on, Track estimates a global affine brightness model next ≈ gain * prev + bias,
+// first from the two images' grey-level quantiles (a monotone change maps quantiles onto
+// quantiles; saturated ones are left out), then robustly (Huber IRLS) from the pixel pairs of
+// the tracked windows, and tracks against the new pyramid mapped into the previous image's
+// brightness ((next - bias) / gain, which cannot clip pixels that are not already saturated).
+// The estimate is returned through KltGain.
 
 #include <cstdint>
 #include <span>
@@ -37,6 +46,10 @@ struct KltTrackerOptions {
   bool forward_backward_check = true;
   double max_forward_backward_error_px = 0.5;
   double border_px = 1.0;  // a tracked point must lie this far inside the image
+  // Estimate and undo a global gain/bias between the two images (see above).
+  bool gain_compensation = false;
+  // Estimates with gain outside [1 / max_gain, max_gain] are not trusted (gain 1, bias 0 used).
+  double max_gain = 4.0;
 
   void Check() const;
 };
@@ -55,6 +68,14 @@ struct KltPoint {
   double fb_error_px = 0.0;  // forward–backward distance (0 when the check is off)
 };
 
+// Global brightness change between two images: next ≈ gain * prev + bias (grey levels).
+struct KltGain {
+  double gain = 1.0;
+  double bias = 0.0;
+  int num_samples = 0;   // pixel pairs (or quantiles) behind the estimate; 0: not estimated
+  bool refined = false;  // from the tracked windows (else from the quantiles only)
+};
+
 // The padded pyramid (with gradients) of one image, as calcOpticalFlowPyrLK consumes it.
 class KltPyramid {
  public:
@@ -68,6 +89,8 @@ class KltPyramid {
 
  private:
   friend class KltTracker;
+  // Level 0 without padding (a view into levels_[0]).
+  cv::Mat image() const { return levels_.empty() ? cv::Mat() : levels_[0]; }
   std::vector<cv::Mat> levels_;  // image, gradients, image, gradients, ... (OpenCV layout)
   cv::Size size_;
   int num_levels_ = 0;
@@ -87,14 +110,24 @@ class KltTracker {
   // Tracks `prev_uv` from `prev` into `next` (same size, built by this tracker's options).
   // `predicted_uv`, when not empty (same length as prev_uv), is the initial guess in `next`,
   // e.g. the gyro-predicted position; otherwise LK starts at prev_uv. Returns one KltPoint per
-  // input point, in order.
+  // input point, in order. With gain_compensation, *gain (when not null) receives the
+  // estimated brightness change; without it, *gain is set to the identity.
   std::vector<KltPoint> Track(const KltPyramid& prev, const KltPyramid& next,
                               std::span<const Eigen::Vector2d> prev_uv,
-                              std::span<const Eigen::Vector2d> predicted_uv = {}) const;
+                              std::span<const Eigen::Vector2d> predicted_uv = {},
+                              KltGain* gain = nullptr) const;
+
+  // The brightness change from the grey-level quantiles of two images (CV_8UC1, any sizes):
+  // cheap, needs no correspondences, exact for a pure exposure change of a static view.
+  KltGain EstimateGainFromQuantiles(const cv::Mat& prev, const cv::Mat& next) const;
 
   const KltTrackerOptions& options() const { return options_; }
 
  private:
+  std::vector<KltPoint> TrackLevels(const KltPyramid& prev, const std::vector<cv::Mat>& next,
+                                    const cv::Size& next_size,
+                                    std::span<const Eigen::Vector2d> prev_uv,
+                                    std::span<const Eigen::Vector2d> predicted_uv) const;
   KltTrackerOptions options_;
 };
 
