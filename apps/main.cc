@@ -26,6 +26,12 @@ int main(int argc, char** argv) {
 #ifdef MAVIS_COMMAND_VO
   mavis::apps::RegisterVoCommand(app);
 #endif
+#ifdef MAVIS_COMMAND_SLAM
+  mavis::apps::RegisterSlamCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_RECON
+  mavis::apps::RegisterReconCommand(app);
+#endif
 #ifdef MAVIS_COMMAND_SIM
   mavis::apps::RegisterSimCommand(app);
 #endif

@@ -15,5 +15,7 @@ void RegisterBenchCommand(CLI::App& app);
 void RegisterSimCommand(CLI::App& app);
 void RegisterFlyCommand(CLI::App& app);
 void RegisterVoCommand(CLI::App& app);
+void RegisterSlamCommand(CLI::App& app);
+void RegisterReconCommand(CLI::App& app);
 
 }  // namespace mavis::apps

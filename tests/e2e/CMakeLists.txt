@@ -5,3 +5,8 @@ if(TARGET mavis::pipelines)
     DEPS mavis::pipelines mavis::features
     LABELS e2e)
 endif()
+
+# Later capabilities list their own cases, one owner a file.
+foreach(_part slam recon mvs)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}.cmake OPTIONAL)
+endforeach()

@@ -19,3 +19,8 @@ if(TARGET mavis::pipelines)
     target_include_directories(pipelines_sim_command_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
   endif()
 endif()
+
+# Later capabilities list their own cases, one owner a file.
+foreach(_part slam recon mvs)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}.cmake OPTIONAL)
+endforeach()

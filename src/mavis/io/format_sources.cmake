@@ -1,5 +1,6 @@
-# Sources of the TUM, KITTI, Kalibr YAML, PLY and trajectory-file formats (owner: formats).
+# Sources of the TUM, KITTI, Kalibr YAML, PLY, COLMAP and trajectory-file formats (owner: formats).
 set(MAVIS_IO_FORMAT_SRCS
+  colmap_text_model.cc
   internal/ply_header.cc
   internal/rotation_checks.cc
   internal/text_file.cc

@@ -8,9 +8,13 @@ foreach(_src sim_export.cc progress_bar.cc run_folder.cc vo_flight.cc vo_flight_
     list(APPEND _pipeline_srcs ${_src})
   endif()
 endforeach()
+# Each later pipeline lists its own sources (slam runs, reconstruction runs), one owner a file.
+foreach(_part slam recon)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}_sources.cmake OPTIONAL)
+endforeach()
 set(_pipeline_deps mavis::base mavis::geometry mavis::sensors mavis::io mavis::sim mavis::eval yaml-cpp
     nlohmann_json::nlohmann_json)
-foreach(_module vo fusion control)
+foreach(_module vo slam fusion control recon)
   if(TARGET mavis::${_module})
     list(APPEND _pipeline_deps mavis::${_module})
   endif()

@@ -1,4 +1,4 @@
-#include "mavis/vo/homography_estimator.h"
+#include "mavis/geometry/homography.h"
 
 #include <algorithm>
 #include <array>
@@ -8,9 +8,9 @@
 #include <Eigen/Dense>
 
 #include "mavis/base/errors.h"
-#include "mavis/base/rng.h"
+#include "mavis/geometry/ransac.h"
 
-namespace mavis::vo {
+namespace mavis {
 namespace {
 
 // Hartley's isotropic normalisation: centroid to the origin, mean distance sqrt(2).
@@ -100,23 +100,75 @@ double SquaredError(const Eigen::Matrix3d& H, const Eigen::Matrix3d& H_inv,
   return 0.5 * ((p.hnormalized() - x2).squaredNorm() + (q.hnormalized() - x1).squaredNorm());
 }
 
-int CountInliers(const Eigen::Matrix3d& H, std::span<const Eigen::Vector2d> x1,
-                 std::span<const Eigen::Vector2d> x2, double threshold2, std::vector<char>* mask,
-                 double* sum_squared) {
-  const Eigen::Matrix3d H_inv = H.inverse();
-  mask->assign(x1.size(), 0);
-  int count = 0;
-  *sum_squared = 0.0;
-  for (size_t i = 0; i < x1.size(); ++i) {
-    const double e2 = SquaredError(H, H_inv, x1[i], x2[i]);
-    if (e2 <= threshold2) {
-      (*mask)[i] = 1;
-      ++count;
-      *sum_squared += e2;
+// Ransac estimator: minimal DLT in Hartley-normalised coordinates, residuals in the caller's.
+struct HomographyModel {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d H_inv = Eigen::Matrix3d::Identity();
+};
+
+class HomographyRansacEstimator {
+ public:
+  using Model = HomographyModel;
+  static constexpr int kMinSamples = 4;
+
+  HomographyRansacEstimator(std::span<const Eigen::Vector2d> x1,
+                            std::span<const Eigen::Vector2d> x2, int max_refine_iterations)
+      : x1_(x1),
+        x2_(x2),
+        T1_(NormalisingTransform(x1)),
+        T2_(NormalisingTransform(x2)),
+        T2_inv_(T2_.inverse()),
+        max_refine_iterations_(max_refine_iterations) {
+    n1_.resize(x1.size());
+    n2_.resize(x2.size());
+    for (size_t i = 0; i < x1.size(); ++i) {
+      n1_[i] = Apply(T1_, x1[i]);
+      n2_[i] = Apply(T2_, x2[i]);
     }
   }
-  return count;
-}
+
+  int NumData() const { return static_cast<int>(x1_.size()); }
+
+  void EstimateMinimal(std::span<const int> sample, std::vector<Model>* models) const {
+    std::array<Eigen::Vector2d, 4> a, b;
+    for (int k = 0; k < 4; ++k) {
+      a[k] = n1_[sample[k]];
+      b[k] = n2_[sample[k]];
+    }
+    Eigen::Matrix3d Hn;
+    if (DegenerateSample(a) || DegenerateSample(b) || !MinimalDlt(a, b, &Hn)) return;
+    const Eigen::Matrix3d H = T2_inv_ * Hn * T1_;
+    if (!H.allFinite() || std::abs(H.determinant()) < 1e-300) return;
+    models->push_back({H, H.inverse()});
+  }
+
+  double SquaredResidual(const Model& model, int i) const {
+    return SquaredError(model.H, model.H_inv, x1_[i], x2_[i]);
+  }
+
+  bool Refine(std::span<const int> inliers, Model* model) const {
+    std::vector<Eigen::Vector2d> in1, in2;
+    in1.reserve(inliers.size());
+    in2.reserve(inliers.size());
+    for (const int i : inliers) {
+      in1.push_back(x1_[i]);
+      in2.push_back(x2_[i]);
+    }
+    Eigen::Matrix3d H = Normalise(model->H);
+    Eigen::Matrix3d refit;
+    if (HomographyDlt(in1, in2, &refit)) H = refit;
+    if (max_refine_iterations_ > 0) RefineHomography(in1, in2, max_refine_iterations_, &H);
+    if (!H.allFinite() || std::abs(H.determinant()) < 1e-300) return false;
+    *model = {H, H.inverse()};
+    return true;
+  }
+
+ private:
+  std::span<const Eigen::Vector2d> x1_, x2_;
+  Eigen::Matrix3d T1_, T2_, T2_inv_;
+  int max_refine_iterations_ = 0;
+  std::vector<Eigen::Vector2d> n1_, n2_;
+};
 
 }  // namespace
 
@@ -240,6 +292,13 @@ double RefineHomography(std::span<const Eigen::Vector2d> x1, std::span<const Eig
   return std::sqrt(cost / (2.0 * static_cast<double>(x1.size())));
 }
 
+double SymmetricTransferErrorSquared(const Eigen::Matrix3d& H, const Eigen::Vector2d& x1,
+                                     const Eigen::Vector2d& x2) {
+  const double det = H.determinant();
+  if (!std::isfinite(det) || std::abs(det) < 1e-300) return std::numeric_limits<double>::infinity();
+  return SquaredError(H, H.inverse(), x1, x2);
+}
+
 HomographyEstimator::HomographyEstimator(const HomographyEstimatorOptions& options)
     : options_(options) {
   options_.Check();
@@ -254,109 +313,116 @@ HomographyResult HomographyEstimator::Estimate(std::span<const Eigen::Vector2d> 
     result.message = fmt::format("{} correspondences, need 4", n);
     return result;
   }
-  const Eigen::Matrix3d T1 = NormalisingTransform(x1);
-  const Eigen::Matrix3d T2 = NormalisingTransform(x2);
-  const Eigen::Matrix3d T2_inv = T2.inverse();
-  std::vector<Eigen::Vector2d> n1(n), n2(n);
   for (int i = 0; i < n; ++i) {
-    n1[i] = Apply(T1, x1[i]);
-    n2[i] = Apply(T2, x2[i]);
-  }
-
-  const double threshold2 = options_.inlier_threshold * options_.inlier_threshold;
-  Rng rng(options_.seed);
-  Eigen::Matrix3d best_H = Eigen::Matrix3d::Identity();
-  double best_cost = std::numeric_limits<double>::infinity();
-  int best_inliers = 0;
-  int needed = options_.max_iterations;
-  int iteration = 0;
-  for (; iteration < std::max(options_.min_iterations, std::min(needed, options_.max_iterations));
-       ++iteration) {
-    std::array<int, 4> idx{};
-    for (int k = 0; k < 4; ++k) {
-      bool fresh = false;
-      while (!fresh) {
-        idx[k] = static_cast<int>(rng.UniformInt(0, n - 1));
-        fresh = std::find(idx.begin(), idx.begin() + k, idx[k]) == idx.begin() + k;
-      }
-    }
-    std::array<Eigen::Vector2d, 4> a, b;
-    for (int k = 0; k < 4; ++k) {
-      a[k] = n1[idx[k]];
-      b[k] = n2[idx[k]];
-    }
-    Eigen::Matrix3d Hn;
-    if (DegenerateSample(a) || DegenerateSample(b) || !MinimalDlt(a, b, &Hn)) continue;
-    const Eigen::Matrix3d H = T2_inv * Hn * T1;
-    if (!H.allFinite() || std::abs(H.determinant()) < 1e-300) continue;
-    const Eigen::Matrix3d H_inv = H.inverse();
-    // MSAC: inliers cost their squared error, outliers the squared threshold.
-    double cost = 0.0;
-    int inliers = 0;
-    for (int i = 0; i < n && cost < best_cost; ++i) {
-      const double e2 = SquaredError(H, H_inv, x1[i], x2[i]);
-      if (e2 <= threshold2) {
-        cost += e2;
-        ++inliers;
-      } else {
-        cost += threshold2;
-      }
-    }
-    if (cost >= best_cost) continue;
-    best_cost = cost;
-    best_H = H;
-    best_inliers = inliers;
-    const double w = static_cast<double>(inliers) / n;
-    const double p_fail = 1.0 - w * w * w * w;
-    if (p_fail <= 1e-12) {
-      needed = 0;
-    } else {
-      needed = static_cast<int>(std::ceil(std::log(1.0 - options_.confidence) / std::log(p_fail)));
+    if (!x1[i].allFinite() || !x2[i].allFinite()) {
+      result.message = fmt::format("correspondence {} is not finite", i);
+      return result;
     }
   }
-  result.num_iterations = iteration;
-  if (best_inliers < 4) {
-    result.message = fmt::format("no consensus: best sample has {} inliers of {}", best_inliers, n);
-    return result;
-  }
-
-  // Refit on the consensus, refine, take the refined model's inliers, once more if they moved.
-  Eigen::Matrix3d H = Normalise(best_H);
-  std::vector<char> mask;
-  double sum_squared = 0.0;
-  int count = CountInliers(H, x1, x2, threshold2, &mask, &sum_squared);
-  for (int round = 0; round < 2; ++round) {
-    std::vector<Eigen::Vector2d> in1, in2;
-    in1.reserve(count);
-    in2.reserve(count);
-    for (int i = 0; i < n; ++i) {
-      if (mask[i]) {
-        in1.push_back(x1[i]);
-        in2.push_back(x2[i]);
-      }
-    }
-    Eigen::Matrix3d refit;
-    if (in1.size() >= 4 && HomographyDlt(in1, in2, &refit)) H = refit;
-    if (options_.max_refine_iterations > 0 && in1.size() >= 4) {
-      RefineHomography(in1, in2, options_.max_refine_iterations, &H);
-    }
-    std::vector<char> new_mask;
-    const int new_count = CountInliers(H, x1, x2, threshold2, &new_mask, &sum_squared);
-    const bool same = new_mask == mask;
-    mask = std::move(new_mask);
-    count = new_count;
-    if (same) break;
-  }
-  if (count < 4) {
-    result.message = fmt::format("refined model keeps {} inliers of {}", count, n);
+  const HomographyRansacEstimator estimator(x1, x2, options_.max_refine_iterations);
+  const RansacOptions ransac{.threshold = options_.inlier_threshold,
+                             .confidence = options_.confidence,
+                             .min_iterations = options_.min_iterations,
+                             .max_iterations = options_.max_iterations,
+                             .local_optimization = false,
+                             .seed = options_.seed};
+  RansacResult<HomographyModel> consensus = Ransac(estimator, ransac);
+  result.num_iterations = consensus.num_iterations;
+  if (!consensus.success) {
+    result.message = std::move(consensus.message);
     return result;
   }
   result.success = true;
-  result.H = H;
-  result.inlier_mask = std::move(mask);
-  result.num_inliers = count;
-  result.rms_error = std::sqrt(sum_squared / count);
+  result.H = Normalise(consensus.model.H);
+  result.inlier_mask = std::move(consensus.inlier_mask);
+  result.num_inliers = consensus.num_inliers;
+  double sum_squared = 0.0;
+  for (int i = 0; i < n; ++i) {
+    if (result.inlier_mask[i]) {
+      sum_squared += SquaredError(consensus.model.H, consensus.model.H_inv, x1[i], x2[i]);
+    }
+  }
+  result.rms_error = std::sqrt(sum_squared / result.num_inliers);
   return result;
 }
 
-}  // namespace mavis::vo
+namespace {
+
+// A candidate motion is kept when it is a rigid motion that reproduces Hs.
+bool ConsistentMotion(const Eigen::Matrix3d& Hs, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                      const Eigen::Vector3d& n) {
+  constexpr double kTolerance = 1e-6;
+  if (!R.allFinite() || !t.allFinite() || !n.allFinite()) return false;
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > kTolerance) return false;
+  if (R.determinant() < 0.0) return false;
+  return (Hs - R - t * n.transpose()).norm() <= kTolerance * Hs.norm();
+}
+
+bool PlaneInFront(const Eigen::Matrix3d& Hs, const Eigen::Vector3d& n,
+                  std::span<const Eigen::Vector2d> x1) {
+  if (x1.empty()) return n.z() > 0.0;
+  size_t in_front = 0;
+  for (const Eigen::Vector2d& x : x1) {
+    const Eigen::Vector3d ray = x.homogeneous();
+    if (n.dot(ray) > 0.0 && (Hs * ray).z() > 0.0) ++in_front;
+  }
+  return 10 * in_front >= 9 * x1.size();
+}
+
+}  // namespace
+
+std::vector<HomographyMotion> DecomposeHomography(const Eigen::Matrix3d& H,
+                                                  std::span<const Eigen::Vector2d> x1) {
+  std::vector<HomographyMotion> motions;
+  if (!H.allFinite()) return motions;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd_h(H);
+  const Eigen::Vector3d sv = svd_h.singularValues();
+  if (!(sv(2) > 1e-12 * sv(0))) return motions;
+  auto add = [&](const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Eigen::Vector3d& n) {
+    const SE3d T(SO3d::FromMatrix(R), t);
+    for (const HomographyMotion& m : motions) {
+      if ((m.T_2_1.rotation().matrix() - R).norm() < 1e-9 &&
+          (m.T_2_1.translation() - t).norm() < 1e-9 && (m.normal_1 - n).norm() < 1e-9) {
+        return;
+      }
+    }
+    motions.push_back({T, n});
+  };
+  for (const double sign : {1.0, -1.0}) {
+    // The middle singular value of R + t n^T is 1 (n is orthogonal to n x R^T t).
+    const Eigen::Matrix3d Hs = sign * H / sv(1);
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Hs, Eigen::ComputeFullV);
+    const Eigen::Vector3d s = svd.singularValues();
+    const Eigen::Matrix3d V = svd.matrixV();
+    const double s1 = s(0) * s(0), s3 = s(2) * s(2);
+    if (s1 - s3 < 1e-12) {
+      // Pure rotation: any plane fits, the translation is zero.
+      const Eigen::Matrix3d R = SO3d::FromMatrix(Hs).matrix();
+      if (ConsistentMotion(Hs, R, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ())) {
+        add(R, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
+      }
+      continue;
+    }
+    const Eigen::Vector3d v1 = V.col(0), v2 = V.col(1), v3 = V.col(2);
+    const double a = std::sqrt(std::max(0.0, 1.0 - s3));
+    const double b = std::sqrt(std::max(0.0, s1 - 1.0));
+    const double c = std::sqrt(s1 - s3);
+    for (const Eigen::Vector3d& u :
+         {Eigen::Vector3d((a * v1 + b * v3) / c), Eigen::Vector3d((a * v1 - b * v3) / c)}) {
+      Eigen::Matrix3d U, W;
+      U << v2, u, v2.cross(u);
+      W << Hs * v2, Hs * u, (Hs * v2).cross(Hs * u);
+      const Eigen::Matrix3d R = W * U.transpose();
+      const Eigen::Vector3d n = v2.cross(u).normalized();
+      const Eigen::Vector3d t = (Hs - R) * n;
+      for (const double flip : {1.0, -1.0}) {
+        if (ConsistentMotion(Hs, R, flip * t, flip * n) && PlaneInFront(Hs, flip * n, x1)) {
+          add(R, flip * t, flip * n);
+        }
+      }
+    }
+  }
+  return motions;
+}
+
+}  // namespace mavis

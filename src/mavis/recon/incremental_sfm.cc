@@ -1,0 +1,312 @@
+#include "mavis/recon/incremental_sfm.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include "mavis/base/errors.h"
+#include "mavis/geometry/two_view_geometry.h"
+#include "mavis/recon/internal/sfm_mapper.h"
+
+namespace mavis::recon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct InitialPair {
+  int pair_index = -1;
+  TwoViewResult geometry;
+};
+
+// The verified pair whose two-view geometry triangulates the most points with enough parallax.
+InitialPair ChooseInitialPair(const SfmProblem& problem, const internal::SfmMapper& mapper,
+                              const SfmOptions& options, double min_parallax_deg, int min_inliers) {
+  std::vector<int> order;
+  for (int p = 0; p < static_cast<int>(problem.pairs.size()); ++p) {
+    if (problem.pairs[p].verified &&
+        static_cast<int>(problem.pairs[p].inliers.size()) >= min_inliers) {
+      order.push_back(p);
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return problem.pairs[a].inliers.size() > problem.pairs[b].inliers.size();
+  });
+  if (static_cast<int>(order.size()) > options.init_max_pairs_tried) {
+    order.resize(options.init_max_pairs_tried);
+  }
+  InitialPair best;
+  for (const int p : order) {
+    const ImagePairMatches& pair = problem.pairs[p];
+    std::vector<Eigen::Vector2d> x1, x2;
+    for (const FeatureMatch& m : pair.inliers) {
+      x1.push_back(mapper.normalized(pair.image1)[m.feature1]);
+      x2.push_back(mapper.normalized(pair.image2)[m.feature2]);
+    }
+    TwoViewOptions to;
+    to.focal_px = 0.5 * (mapper.focal(pair.image1) + mapper.focal(pair.image2));
+    to.max_error_px = options.max_reprojection_error_px;
+    to.min_inliers = min_inliers;
+    to.min_parallax_deg = min_parallax_deg;
+    to.min_point_parallax_deg = options.min_triangulation_angle_deg;
+    to.ransac.seed = options.seed + static_cast<std::uint64_t>(p);
+    to.ransac.max_iterations = 2000;
+    TwoViewResult geometry = EstimateTwoViewGeometry(x1, x2, to);
+    if (!geometry.success) {
+      spdlog::debug("sfm: pair {}-{} rejected for initialisation: {}", pair.image1, pair.image2,
+                    geometry.message);
+      continue;
+    }
+    if (best.pair_index < 0 || geometry.num_triangulated > best.geometry.num_triangulated) {
+      best.pair_index = p;
+      best.geometry = std::move(geometry);
+    }
+  }
+  return best;
+}
+
+// Next-best-view registration until no image can be added; local BA after each, global BA when
+// the model has grown.
+void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
+                       const SfmProgress& progress, SfmReport& report) {
+  const int n = mapper.num_images();
+  std::vector<int> attempts(n, 0);
+  std::vector<std::string> last_failure(n);
+  // A failed image is retried only once it sees more of the model than when it failed.
+  std::vector<int> visible_at_failure(n, 0);
+  int registered_at_global = mapper.num_registered();
+  while (true) {
+    int best = -1, best_visible = 0;
+    for (int i = 0; i < n; ++i) {
+      if (mapper.registered(i) || attempts[i] >= options.max_registration_attempts) continue;
+      const int visible = mapper.NumVisiblePoints(i);
+      if (attempts[i] > 0 && visible < 1.2 * visible_at_failure[i]) continue;
+      if (visible > best_visible) {
+        best = i;
+        best_visible = visible;
+      }
+    }
+    if (best < 0 || best_visible < options.min_pnp_inliers) break;
+    auto t0 = Clock::now();
+    const PnpResult pnp = mapper.Register(best);
+    report.timings.registration_s += SecondsSince(t0);
+    if (!pnp.success) {
+      ++attempts[best];
+      visible_at_failure[best] = best_visible;
+      last_failure[best] = pnp.message;
+      spdlog::debug("sfm: image {} not registered: {}", best, pnp.message);
+      continue;
+    }
+    t0 = Clock::now();
+    mapper.TriangulateImage(best);
+    report.timings.triangulation_s += SecondsSince(t0);
+    t0 = Clock::now();
+    std::vector<int> free = mapper.CovisibleImages(best, options.local_ba_num_images);
+    free.insert(free.begin(), best);
+    mapper.Adjust(free, options.local_ba_iterations);
+    ++report.num_local_ba;
+    report.timings.bundle_adjustment_s += SecondsSince(t0);
+    t0 = Clock::now();
+    mapper.FilterPoints();
+    report.timings.filtering_s += SecondsSince(t0);
+    if (mapper.num_registered() >= options.global_ba_growth * registered_at_global) {
+      t0 = Clock::now();
+      mapper.Adjust({}, options.global_ba_iterations);
+      ++report.num_global_ba;
+      report.timings.bundle_adjustment_s += SecondsSince(t0);
+      t0 = Clock::now();
+      mapper.FilterPoints();
+      mapper.Retriangulate();
+      report.timings.filtering_s += SecondsSince(t0);
+      registered_at_global = mapper.num_registered();
+    }
+    if (progress) progress(mapper.num_registered(), n);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (mapper.registered(i)) continue;
+    const int visible = mapper.NumVisiblePoints(i);
+    std::string why = !last_failure[i].empty()
+                          ? last_failure[i]
+                          : fmt::format("sees {} triangulated points, needs {}", visible,
+                                        options.min_pnp_inliers);
+    report.unregistered.push_back(std::to_string(i) + ": " + why);
+  }
+}
+
+void Finish(internal::SfmMapper& mapper, const SfmOptions& options, SfmReport& report) {
+  auto t0 = Clock::now();
+  mapper.Retriangulate();
+  report.timings.triangulation_s += SecondsSince(t0);
+  for (int round = 0; round < 2; ++round) {
+    t0 = Clock::now();
+    const BundleReport ba = mapper.Adjust({}, options.global_ba_iterations);
+    spdlog::debug("sfm: global BA {:.3f} -> {:.3f} px ({} residuals): {}", ba.initial_rms_px,
+                 ba.final_rms_px, ba.num_residuals, ba.message);
+    ++report.num_global_ba;
+    report.timings.bundle_adjustment_s += SecondsSince(t0);
+    t0 = Clock::now();
+    mapper.FilterPoints();
+    if (round == 0) mapper.Retriangulate();
+    report.timings.filtering_s += SecondsSince(t0);
+  }
+}
+
+SfmResult MakeResult(const SfmProblem& problem, const internal::SfmMapper& mapper, SfmReport report,
+                     Clock::time_point start) {
+  SfmResult result;
+  result.model = mapper.ToModel();
+  // Unregistered reasons carry the image index; name the file instead.
+  for (std::string& line : report.unregistered) {
+    const std::size_t colon = line.find(':');
+    const int index = std::stoi(line.substr(0, colon));
+    line = problem.images[index].name + line.substr(colon);
+  }
+  report.num_images = mapper.num_images();
+  report.num_registered = mapper.num_registered();
+  report.num_points = static_cast<int>(result.model.points.size());
+  report.num_tracks = static_cast<int>(mapper.tracks().tracks.size());
+  report.mean_reprojection_error_px = result.model.MeanReprojectionErrorPx();
+  std::size_t elements = 0;
+  for (const SparsePoint& p : result.model.points) elements += p.track.size();
+  report.mean_track_length = result.model.points.empty()
+                                 ? 0.0
+                                 : static_cast<double>(elements) / result.model.points.size();
+  report.success = report.num_registered >= 2 && report.num_points > 0;
+  if (report.success) {
+    report.message = fmt::format("{} of {} images registered, {} points, {:.2f} px mean error",
+                                 report.num_registered, report.num_images, report.num_points,
+                                 report.mean_reprojection_error_px);
+  }
+  report.timings.total_s = SecondsSince(start);
+  result.report = std::move(report);
+  return result;
+}
+
+}  // namespace
+
+void SfmOptions::Check() const {
+  MAVIS_CHECK_OPTION_GE(init_min_inliers, 8);
+  MAVIS_CHECK_OPTION_GT(init_min_parallax_deg, 0.0);
+  MAVIS_CHECK_OPTION_GT(init_max_pairs_tried, 0);
+  MAVIS_CHECK_OPTION_GE(min_pnp_inliers, 4);
+  MAVIS_CHECK_OPTION_GT(pnp_max_error_px, 0.0);
+  MAVIS_CHECK_OPTION_GT(max_registration_attempts, 0);
+  MAVIS_CHECK_OPTION_GT(max_reprojection_error_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(min_triangulation_angle_deg, 0.0);
+  MAVIS_CHECK_OPTION_GE(local_ba_num_images, 0);
+  MAVIS_CHECK_OPTION_GT(global_ba_growth, 1.0);
+  MAVIS_CHECK_OPTION_GT(huber_px, 0.0);
+  MAVIS_CHECK_OPTION_GT(local_ba_iterations, 0);
+  MAVIS_CHECK_OPTION_GT(global_ba_iterations, 0);
+  MAVIS_CHECK_OPTION_GT(num_threads, 0);
+  MAVIS_CHECK_OPTION_GT(prior_sigma_position_m, 0.0);
+  MAVIS_CHECK_OPTION_GT(prior_sigma_rotation_deg, 0.0);
+}
+
+SfmResult RunIncrementalSfm(const SfmProblem& problem, const SfmOptions& options,
+                            const SfmProgress& progress) {
+  options.Check();
+  const auto start = Clock::now();
+  internal::SfmMapper mapper(problem, options);
+  SfmReport report;
+  auto t0 = Clock::now();
+  InitialPair init = ChooseInitialPair(problem, mapper, options, options.init_min_parallax_deg,
+                                       options.init_min_inliers);
+  if (init.pair_index < 0) {
+    // Small baselines or weak texture: accept what the two-view geometry itself accepts.
+    init = ChooseInitialPair(problem, mapper, options, 1.0, std::min(options.init_min_inliers, 30));
+  }
+  report.timings.initialization_s = SecondsSince(t0);
+  if (init.pair_index < 0) {
+    int verified = 0;
+    for (const ImagePairMatches& pair : problem.pairs) verified += pair.verified ? 1 : 0;
+    report.message =
+        verified == 0 ? fmt::format(
+                            "no image pair of {} images shares enough verified matches: the images "
+                            "do not overlap (or lack texture)",
+                            problem.images.size())
+                      : fmt::format(
+                            "none of the {} verified image pairs gives a two-view start (too "
+                            "little parallax or too few matches)",
+                            verified);
+    SfmResult result;
+    result.model = mapper.ToModel();
+    result.report = std::move(report);
+    result.report.num_images = mapper.num_images();
+    result.report.timings.total_s = SecondsSince(start);
+    return result;
+  }
+  const ImagePairMatches& pair = problem.pairs[init.pair_index];
+  report.initial_pair = {pair.image1, pair.image2};
+  spdlog::info("sfm: initial pair {} - {} ({} matches, {} points, median parallax {:.1f} deg)",
+               problem.images[pair.image1].name, problem.images[pair.image2].name,
+               pair.inliers.size(), init.geometry.num_triangulated,
+               init.geometry.median_parallax_deg);
+  mapper.SetPose(pair.image1, SE3d(), false);
+  mapper.SetPose(pair.image2, init.geometry.T_2_1, false);
+  mapper.TriangulateImage(pair.image2);
+  const int num_initial_points = mapper.num_points();
+  const BundleReport ba = mapper.Adjust({}, options.global_ba_iterations);
+  ++report.num_global_ba;
+  const int num_deleted = mapper.FilterPoints();
+  spdlog::debug("sfm: initial BA {:.2f} -> {:.2f} px, {} of {} points removed: {}",
+                ba.initial_rms_px, ba.final_rms_px, num_deleted, num_initial_points, ba.message);
+  report.timings.initialization_s = SecondsSince(t0);
+  if (progress) progress(mapper.num_registered(), mapper.num_images());
+  RegisterRemaining(mapper, options, progress, report);
+  Finish(mapper, options, report);
+  return MakeResult(problem, mapper, std::move(report), start);
+}
+
+SfmResult RunKnownPoseSfm(const SfmProblem& problem,
+                          const std::vector<std::optional<SE3d>>& T_cam_world,
+                          const SfmOptions& options, const SfmProgress& progress) {
+  options.Check();
+  MAVIS_CHECK(T_cam_world.size() == problem.images.size(), "{} poses for {} images",
+              T_cam_world.size(), problem.images.size());
+  const int num_known = static_cast<int>(std::count_if(
+      T_cam_world.begin(), T_cam_world.end(), [](const auto& T) { return T.has_value(); }));
+  MAVIS_CHECK(num_known >= 2, "known-pose SfM needs two known poses, got {}", num_known);
+  const auto start = Clock::now();
+  internal::SfmMapper mapper(problem, options);
+  SfmReport report;
+  for (int i = 0; i < mapper.num_images(); ++i) {
+    if (T_cam_world[i]) mapper.SetPose(i, *T_cam_world[i], true);
+  }
+  auto t0 = Clock::now();
+  mapper.Retriangulate();
+  report.timings.triangulation_s += SecondsSince(t0);
+  t0 = Clock::now();
+  mapper.Adjust({}, options.global_ba_iterations);
+  ++report.num_global_ba;
+  report.timings.bundle_adjustment_s += SecondsSince(t0);
+  mapper.FilterPoints();
+  // A pose prior far enough off that few of its image's observations agree with the points
+  // (those the other images triangulated) is replaced by PnP on them; the prior still pulls.
+  bool relocalized = false;
+  for (int i = 0; i < mapper.num_images(); ++i) {
+    if (!T_cam_world[i] || mapper.NumActiveObservations(i) >= 0.5 * mapper.NumVisiblePoints(i)) continue;
+    const PnpResult pnp = mapper.RelocalizeImage(i);
+    spdlog::info("sfm: pose prior of {} disagrees with the points; PnP: {}", problem.images[i].name,
+                 pnp.success ? fmt::format("{} inliers", pnp.num_inliers) : pnp.message);
+    relocalized = relocalized || pnp.success;
+  }
+  if (relocalized) {
+    mapper.Retriangulate();
+    mapper.Adjust({}, options.global_ba_iterations);
+    ++report.num_global_ba;
+    mapper.FilterPoints();
+  }
+  if (progress) progress(mapper.num_registered(), mapper.num_images());
+  RegisterRemaining(mapper, options, progress, report);
+  Finish(mapper, options, report);
+  return MakeResult(problem, mapper, std::move(report), start);
+}
+
+}  // namespace mavis::recon

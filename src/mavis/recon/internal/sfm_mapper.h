@@ -1,0 +1,81 @@
+#pragma once
+
+// The state of an incremental reconstruction and the operations the SfM drivers compose
+// (incremental_sfm.cc): registration, triangulation, bundle adjustment, filtering. Private to
+// recon.
+
+#include <optional>
+#include <vector>
+
+#include "mavis/geometry/bundle_adjustment.h"
+#include "mavis/geometry/pnp.h"
+#include "mavis/geometry/se3.h"
+#include "mavis/geometry/sparse_model.h"
+#include "mavis/recon/incremental_sfm.h"
+#include "mavis/recon/track_builder.h"
+
+namespace mavis::recon::internal {
+
+class SfmMapper {
+ public:
+  SfmMapper(const SfmProblem& problem, const SfmOptions& options);
+
+  int num_images() const { return static_cast<int>(problem_.images.size()); }
+  int num_registered() const;
+  int num_points() const;
+  bool registered(int image) const { return registered_[image]; }
+  const FeatureTracks& tracks() const { return tracks_; }
+  const std::vector<Eigen::Vector2d>& normalized(int image) const { return x_[image]; }
+  double focal(int image) const { return focal_[image]; }
+
+  // Sets an image's pose as registered (initialisation, known poses).
+  void SetPose(int image, const SE3d& T_cam_world, bool has_prior);
+  // Triangulated tracks the image sees (next-best-view score).
+  int NumVisiblePoints(int image) const;
+  // PnP on the image's triangulated tracks; registers it on success.
+  PnpResult Register(int image);
+  // PnP for a registered image with a prior (known-pose mode) whose prior is too far off for its
+  // observations to agree with the points: replaces the pose (the prior stays) and activates
+  // the inliers. Returns the PnP result.
+  PnpResult RelocalizeImage(int image);
+  int NumActiveObservations(int image) const;
+  // Triangulates the tracks of the image that have none yet, and extends triangulated tracks to
+  // its observations that agree with the point. Returns the new points.
+  int TriangulateImage(int image);
+  // Every track without a point that has >= 2 registered views, and inactive observations of
+  // triangulated tracks that now agree (track completion). Returns the new points.
+  int Retriangulate();
+  // Local (free_images not empty) or global bundle adjustment.
+  BundleReport Adjust(const std::vector<int>& free_images, int max_iterations);
+  // The images sharing the most points with `image`, best first, at most n.
+  std::vector<int> CovisibleImages(int image, int n) const;
+  // Deactivates observations above the reprojection bound and deletes points with fewer than
+  // two active observations or a too small triangulation angle. Returns the points deleted.
+  int FilterPoints();
+
+  double MeanReprojectionErrorPx() const;
+  SparseModel ToModel() const;
+
+ private:
+  double ErrorPx(int image, int feature, const Eigen::Vector3d& point) const;
+  bool TriangulateTrack(int track);
+  double MaxAngleDeg(int track) const;
+
+  const SfmProblem& problem_;
+  SfmOptions options_;
+  FeatureTracks tracks_;
+  std::vector<std::vector<Eigen::Vector2d>> x_;  // normalised keypoints
+  std::vector<double> focal_;                    // mean focal of each image's camera
+  double mean_focal_ = 1.0;
+  std::vector<char> registered_;
+  std::vector<char> has_prior_;
+  std::vector<SE3d> T_cam_world_;
+  std::vector<SE3d> prior_;
+  std::optional<int> gauge_image_;  // fixed in global BA without priors
+  // Per track: its point (when has_point_) and which observations support it.
+  std::vector<char> has_point_;
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<std::vector<char>> active_;
+};
+
+}  // namespace mavis::recon::internal

@@ -1,0 +1,94 @@
+#include "mavis/recon/incremental_sfm.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "mavis/recon/sfm_evaluation.h"
+#include "test_support.h"
+#include "synthetic_scene.h"
+
+namespace mavis::recon {
+namespace {
+
+std::vector<GroundTruthCamera> Truth(const testing::SyntheticScene& scene) {
+  std::vector<GroundTruthCamera> truth;
+  const SparseCamera& c = scene.problem.cameras[0];
+  for (std::size_t i = 0; i < scene.T_cam_world.size(); ++i) {
+    GroundTruthCamera g;
+    g.name = scene.problem.images[i].name;
+    g.T_cam_world = scene.T_cam_world[i];
+    g.K << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
+    truth.push_back(g);
+  }
+  return truth;
+}
+
+TEST(IncrementalSfm, RecoversThePosesOfASyntheticScene) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 10;
+  so.outlier_ratio = 0.05;
+  const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  int calls = 0;
+  const SfmResult result =
+      RunIncrementalSfm(scene.problem, {}, [&calls](int, int) { ++calls; });
+  ASSERT_TRUE(result.report.success) << result.report.message;
+  EXPECT_EQ(result.report.num_registered, 10);
+  EXPECT_GT(calls, 0);
+  EXPECT_GT(result.report.num_points, 400);
+  EXPECT_LT(result.report.mean_reprojection_error_px, 0.5);  // noise 0.3 px
+  const SfmAccuracy accuracy = EvaluateSfm(result.model, Truth(scene));
+  ASSERT_TRUE(accuracy.ok) << accuracy.message;
+  EXPECT_EQ(accuracy.num_compared, 10);
+  EXPECT_LT(accuracy.max_center_error, 0.01);  // m, cameras 6 m from the scene
+  EXPECT_LT(accuracy.max_rotation_error_deg, 0.05);
+  EXPECT_LT(accuracy.mean_truth_reprojection_px, 0.6);
+  // Each model point carries its track, consistent with the images' 2D points.
+  for (const SparsePoint& p : result.model.points) {
+    ASSERT_GE(p.track.size(), 2u);
+    for (const TrackElement& e : p.track) {
+      EXPECT_EQ(result.model.FindImage(e.image_id)->observations[e.observation_index].point_id, p.id);
+    }
+  }
+}
+
+TEST(IncrementalSfm, SameInputSameModel) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 6;
+  const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  const SfmResult a = RunIncrementalSfm(scene.problem, {});
+  const SfmResult b = RunIncrementalSfm(scene.problem, {});
+  ASSERT_EQ(a.model.points.size(), b.model.points.size());
+  for (std::size_t i = 0; i < a.model.images.size(); ++i) {
+    // Ceres' multi-threaded Schur complement sums in varying order: equal to rounding.
+    EXPECT_THAT(a.model.images[i].T_cam_world, mavis::testing::PoseNear(b.model.images[i].T_cam_world, 1e-9));
+  }
+}
+
+TEST(IncrementalSfm, ReportsImagesWithoutOverlap) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 4;
+  testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  scene.problem.pairs.clear();
+  const SfmResult result = RunIncrementalSfm(scene.problem, {});
+  EXPECT_FALSE(result.report.success);
+  EXPECT_THAT(result.report.message, ::testing::HasSubstr("do not overlap"));
+  EXPECT_EQ(result.report.num_registered, 0);
+}
+
+TEST(IncrementalSfm, NamesTheImageThatCannotRegister) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 6;
+  testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  // Image 5 keeps its keypoints but loses every match.
+  std::erase_if(scene.problem.pairs,
+                [](const ImagePairMatches& p) { return p.image1 == 5 || p.image2 == 5; });
+  const SfmResult result = RunIncrementalSfm(scene.problem, {});
+  ASSERT_TRUE(result.report.success) << result.report.message;
+  EXPECT_EQ(result.report.num_registered, 5);
+  ASSERT_EQ(result.report.unregistered.size(), 1u);
+  EXPECT_THAT(result.report.unregistered[0], ::testing::HasSubstr("image5.png"));
+  EXPECT_FALSE(result.model.images[5].registered);
+}
+
+}  // namespace
+}  // namespace mavis::recon
