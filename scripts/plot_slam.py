@@ -94,8 +94,12 @@ def main():
         def to_world(p):
             return S["scale"] * p @ R.T + t if len(p) else p
         points, keyframes, frames = to_world(points), to_world(keyframes), to_world(frames)
-        views = [((0, 1), "x [m]", "y [m]", "top view (world)"),
-                 ((0, 2), "x [m]", "z [m]", "side view (world)")]
+        if metrics.get("format") == "kitti":  # KITTI's world is camera 0's: y down, z forward
+            views = [((0, 2), "x [m]", "z [m]", "top view (world: KITTI camera 0 of frame 0)"),
+                     ((0, 1), "x [m]", "y [m] (down)", "side view")]
+        else:
+            views = [((0, 1), "x [m]", "y [m]", "top view (world)"),
+                     ((0, 2), "x [m]", "z [m]", "side view (world)")]
     else:
         views = [((0, 2), "x [map]", "z [map]", "top view (map frame: x right, z forward)"),
                  ((0, 1), "x [map]", "y [map] (down)", "side view (map frame)")]
@@ -130,8 +134,9 @@ def main():
     summary = f"{os.path.basename(os.path.normpath(metrics['dataset']))} ({metrics['camera']})"
     if world:
         summary += (f": ATE {errors['ate_sim3_rmse_m']:.3f} m = "
-                    f"{errors['ate_percent_of_path']:.2f} % of {metrics['path_length_m']:.1f} m"
-                    f" (Sim3), {metrics['keyframes']} keyframes")
+                    f"{errors['ate_percent_of_path']:.2f} % of the "
+                    f"{errors.get('path_length_m', metrics['path_length_m']):.1f} m tracked "
+                    f"(of {metrics['path_length_m']:.1f} m, Sim3), {metrics['keyframes']} keyframes")
     fig.suptitle(args.title or summary)
     fig.tight_layout()
     out = args.out or os.path.join(run, "figures", "slam_map.png")

@@ -150,8 +150,8 @@ TEST(SlamInput, RepeatedStampIsRejected) {
 TEST(SlamInput, DatasetWithoutACameraIsRejected) {
   const fs::path root = testing::TestTempDir() / "no_camera";
   fs::remove_all(root);
-  WriteText(root / "mav0" / "imu0" / "data.csv",
-            "#timestamp [ns],w_x,w_y,w_z,a_x,a_y,a_z\n1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n");
+  WriteText(root / "mav0" / "leica0" / "data.csv",
+            "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m]\n1000,0,0,0\n2000,0,0,0\n");
   EXPECT_THAT(InputErrorOf([&] { RunSlamOnDataset(root, Quiet()); }),
               AllOf(HasSubstr("mav0"), HasSubstr("no camera")));
 }
