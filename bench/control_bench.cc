@@ -7,7 +7,9 @@
 
 #include "mavis/control/cascaded_position_controller.h"
 #include "mavis/control/missions.h"
+#include "mavis/control/path_follower.h"
 #include "mavis/control/pid.h"
+#include "mavis/control/reference_path.h"
 #include "mavis/control/waypoint_sequencer.h"
 
 namespace {
@@ -59,5 +61,21 @@ void BM_WaypointSequencerUpdate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_WaypointSequencerUpdate);
+
+// One tick of the toy-drone path follower on a sampled reference.
+void BM_PathFollowerUpdate(benchmark::State& state) {
+  PathFollower f;
+  const ReferencePath path = SquarePath(Eigen::Vector3d(0, 0, 1), 2.0);
+  VehicleState s;
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 0.04;
+    s.t_ns = FromSeconds(t);
+    const PathSample ref = path.Sample(std::fmod(t, path.duration_s()));
+    benchmark::DoNotOptimize(f.Update(s, ref));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_PathFollowerUpdate);
 
 }  // namespace

@@ -1,3 +1,4 @@
 mavis_add_library(fusion
   SRCS attitude_filter.cc axis_kalman_filter.cc chi_square.cc flow_kalman_filter.cc
+       consistency.cc drone_model.cc drone_ekf.cc scale_estimator.cc scale_filter.cc
   DEPS mavis::base mavis::geometry mavis::sensors)
