@@ -45,8 +45,8 @@ BENCHMARK(BM_IncrementalSfm)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
 // The whole sparse pipeline (features, exhaustive matching, SfM) on 16 real 640x480 views; the
 // per-stage seconds are counters.
 void BM_ReconTempleSparseRing(benchmark::State& state) {
-  const std::filesystem::path dir =
-      std::filesystem::path(MAVIS_SOURCE_DIR) / ".." / "shared" / "data" / "middlebury_templeSparseRing";
+  const std::filesystem::path dir = std::filesystem::path(MAVIS_SOURCE_DIR) / ".." / "shared" /
+                                    "data" / "middlebury_templeSparseRing";
   if (!std::filesystem::exists(dir)) {
     state.SkipWithError("no templeSparseRing in ../shared/data");
     return;

@@ -86,17 +86,17 @@ void RunReconCommand(const ReconArgs& args) {
     options.matching.selection = recon::PairSelection::kSequential;
     options.matching.sequential_overlap = args.overlap;
   } else if (args.matching != "exhaustive") {
-    throw InvalidOptions(fmt::format("--matching {}: must be exhaustive or sequential", args.matching));
+    throw InvalidOptions(
+        fmt::format("--matching {}: must be exhaustive or sequential", args.matching));
   }
   options.dense = !args.sparse_only;
   pipelines::PrepareRunFolder(args.out, args.overwrite);
   pipelines::ReconRunResult result;
   {
     StageBar bar(!args.no_progress);
-    result = pipelines::RunRecon(args.input, options, [&bar](const std::string& stage, int done,
-                                                             int total) {
-      bar.Update(stage, done, total);
-    });
+    result = pipelines::RunRecon(
+        args.input, options,
+        [&bar](const std::string& stage, int done, int total) { bar.Update(stage, done, total); });
   }
   pipelines::WriteReconRun(args.out, result);
 
@@ -113,7 +113,8 @@ void RunReconCommand(const ReconArgs& args) {
   std::cout << fmt::format("  sparse points      {} (mean track {:.1f})\n", s.num_points,
                            s.mean_track_length);
   std::cout << fmt::format("  reprojection       {:.3f} px mean\n", s.mean_reprojection_error_px);
-  for (const std::string& line : s.unregistered) std::cout << "  not registered     " << line << "\n";
+  for (const std::string& line : s.unregistered)
+    std::cout << "  not registered     " << line << "\n";
   if (result.accuracy && result.accuracy->ok) {
     const recon::SfmAccuracy& a = *result.accuracy;
     std::cout << fmt::format(
@@ -135,7 +136,8 @@ void RunReconCommand(const ReconArgs& args) {
 void RegisterReconCommand(CLI::App& app) {
   auto args = std::make_shared<ReconArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "recon", "Image-based modeling: SfM (SIFT, verified matching, incremental BA) + linear mesh MVS");
+      "recon",
+      "Image-based modeling: SfM (SIFT, verified matching, incremental BA) + linear mesh MVS");
   // Not CLI11-checked: a missing folder is an InputError (exit code 2) naming it.
   cmd->add_option("input", args->input,
                   "folder of images, or a dataset (Strecha, Middlebury) holding one")

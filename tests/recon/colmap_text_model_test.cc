@@ -14,10 +14,10 @@
 namespace mavis::io {
 namespace {
 
-using ::testing::HasSubstr;
 using mavis::testing::PoseNear;
 using mavis::testing::TestTempDir;
 using mavis::testing::WriteTestFile;
+using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
 SparseModel SyntheticModel() {
@@ -87,8 +87,7 @@ TEST(ColmapTextModel, ReadsColmapsOwnExample) {
                 "2362.39 248.498 1 1784.7 268.254 -1\n"
                 "2 0.851773 0.0165051 0.503764 -0.142941 -0.737434 1.02973 3.74354 3 P1180142.JPG\n"
                 "\n");
-  WriteTestFile("colmap_doc/points3D.txt",
-                "1 1.67241 0.292931 0.609726 115 121 122 1.33927 1 0\n");
+  WriteTestFile("colmap_doc/points3D.txt", "1 1.67241 0.292931 0.609726 115 121 122 1.33927 1 0\n");
   const SparseModel model = ReadColmapTextModel(dir);
   ASSERT_EQ(model.cameras.size(), 3u);
   EXPECT_DOUBLE_EQ(model.cameras[0].fy, 2559.81);

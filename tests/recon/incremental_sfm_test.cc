@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "mavis/recon/sfm_evaluation.h"
-#include "test_support.h"
 #include "synthetic_scene.h"
+#include "test_support.h"
 
 namespace mavis::recon {
 namespace {
@@ -29,8 +29,7 @@ TEST(IncrementalSfm, RecoversThePosesOfASyntheticScene) {
   so.outlier_ratio = 0.05;
   const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
   int calls = 0;
-  const SfmResult result =
-      RunIncrementalSfm(scene.problem, {}, [&calls](int, int) { ++calls; });
+  const SfmResult result = RunIncrementalSfm(scene.problem, {}, [&calls](int, int) { ++calls; });
   ASSERT_TRUE(result.report.success) << result.report.message;
   EXPECT_EQ(result.report.num_registered, 10);
   EXPECT_GT(calls, 0);
@@ -46,7 +45,8 @@ TEST(IncrementalSfm, RecoversThePosesOfASyntheticScene) {
   for (const SparsePoint& p : result.model.points) {
     ASSERT_GE(p.track.size(), 2u);
     for (const TrackElement& e : p.track) {
-      EXPECT_EQ(result.model.FindImage(e.image_id)->observations[e.observation_index].point_id, p.id);
+      EXPECT_EQ(result.model.FindImage(e.image_id)->observations[e.observation_index].point_id,
+                p.id);
     }
   }
 }
@@ -60,7 +60,8 @@ TEST(IncrementalSfm, SameInputSameModel) {
   ASSERT_EQ(a.model.points.size(), b.model.points.size());
   for (std::size_t i = 0; i < a.model.images.size(); ++i) {
     // Ceres' multi-threaded Schur complement sums in varying order: equal to rounding.
-    EXPECT_THAT(a.model.images[i].T_cam_world, mavis::testing::PoseNear(b.model.images[i].T_cam_world, 1e-9));
+    EXPECT_THAT(a.model.images[i].T_cam_world,
+                mavis::testing::PoseNear(b.model.images[i].T_cam_world, 1e-9));
   }
 }
 

@@ -108,7 +108,8 @@ TEST_P(VerifyMatchesTest, KeepsTheTrueMatchesAndDropsWrongOnes) {
   MatchingOptions options;
   options.model = GetParam();
   options.max_error_px = 2.0;
-  const ImagePairMatches result = VerifyMatches(0, 1, v.camera, v.camera, v.f1, v.f2, v.putative, options);
+  const ImagePairMatches result =
+      VerifyMatches(0, 1, v.camera, v.camera, v.f1, v.f2, v.putative, options);
   ASSERT_TRUE(result.verified) << result.message;
   int num_correct = 0;
   for (const char c : v.correct) num_correct += c;
@@ -132,12 +133,14 @@ INSTANTIATE_TEST_SUITE_P(Models, VerifyMatchesTest,
 TEST(VerifyMatches, RejectsRandomMatchesWithAReason) {
   TwoViews v = MakeTwoViews(VerificationModel::kEssential, 12);
   Rng rng(5);
-  for (FeatureMatch& m : v.putative) m.feature2 = static_cast<int>(rng.UniformInt(0, v.f2.size() - 1));
-  const ImagePairMatches result = VerifyMatches(0, 1, v.camera, v.camera, v.f1, v.f2, v.putative, {});
+  for (FeatureMatch& m : v.putative)
+    m.feature2 = static_cast<int>(rng.UniformInt(0, v.f2.size() - 1));
+  const ImagePairMatches result =
+      VerifyMatches(0, 1, v.camera, v.camera, v.f1, v.f2, v.putative, {});
   EXPECT_FALSE(result.verified);
   EXPECT_TRUE(result.inliers.empty());
   EXPECT_THAT(result.message, ::testing::AnyOf(::testing::HasSubstr("fit the epipolar geometry"),
-                                              ::testing::HasSubstr("no essential matrix")));
+                                               ::testing::HasSubstr("no essential matrix")));
 }
 
 }  // namespace

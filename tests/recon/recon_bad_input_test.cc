@@ -16,10 +16,10 @@ namespace mavis::pipelines {
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::AllOf;
-using ::testing::HasSubstr;
 using mavis::testing::TestTempDir;
 using mavis::testing::WriteTestFile;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
 // Blurred noise: SIFT finds blobs, and two images with different seeds share none.
@@ -59,7 +59,8 @@ TEST(ReconBadInput, OneImageIsNotEnough) {
   const fs::path dir = MakeFolder("recon_one");
   cv::imwrite((dir / "a.png").string(), NoiseImage(1));
   EXPECT_THAT([&] { RunRecon(dir, SparseOnly()); },
-              ThrowsMessage<InputError>(HasSubstr("found 1 image; structure from motion needs at least 2")));
+              ThrowsMessage<InputError>(
+                  HasSubstr("found 1 image; structure from motion needs at least 2")));
 }
 
 TEST(ReconBadInput, MissingFolder) {

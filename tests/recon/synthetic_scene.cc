@@ -44,7 +44,8 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
     const double a = options.num_images > 1 ? -0.5 * arc + arc * i / (options.num_images - 1) : 0.0;
     const Eigen::Vector3d center(options.radius_m * std::cos(a), options.radius_m * std::sin(a),
                                  0.8 + 0.3 * std::sin(3.0 * a));
-    scene.T_cam_world.push_back(LookAt(center, Eigen::Vector3d(0, 0, 0.1 * i / options.num_images)));
+    scene.T_cam_world.push_back(
+        LookAt(center, Eigen::Vector3d(0, 0, 0.1 * i / options.num_images)));
     SfmImage image;
     image.name = "image" + std::to_string(i) + ".png";
     std::vector<int> point_of_feature;
@@ -57,15 +58,17 @@ SyntheticScene MakeSyntheticScene(const SyntheticSceneOptions& options) {
     for (const int k : order) {
       const Eigen::Vector3d p = scene.T_cam_world[i] * scene.points_world[k];
       if (p.z() <= 0.1) continue;
-      const Eigen::Vector2d uv = ProjectToPixels(camera, p) +
-                                 Eigen::Vector2d(rng.Gaussian(0, options.noise_px),
-                                                 rng.Gaussian(0, options.noise_px));
-      if (uv.x() < 0 || uv.y() < 0 || uv.x() > camera.width - 1 || uv.y() > camera.height - 1) continue;
+      const Eigen::Vector2d uv =
+          ProjectToPixels(camera, p) +
+          Eigen::Vector2d(rng.Gaussian(0, options.noise_px), rng.Gaussian(0, options.noise_px));
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() > camera.width - 1 || uv.y() > camera.height - 1)
+        continue;
       feature_of_point[i][k] = static_cast<int>(image.uv_px.size());
       image.uv_px.push_back(uv);
       point_of_feature.push_back(k);
       if (rng.Uniform() < 0.1) {
-        image.uv_px.emplace_back(rng.Uniform(0, camera.width - 1), rng.Uniform(0, camera.height - 1));
+        image.uv_px.emplace_back(rng.Uniform(0, camera.width - 1),
+                                 rng.Uniform(0, camera.height - 1));
         point_of_feature.push_back(-1);
       }
     }

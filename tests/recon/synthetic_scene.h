@@ -26,8 +26,8 @@ struct SyntheticSceneOptions {
 
 struct SyntheticScene {
   SfmProblem problem;
-  std::vector<SE3d> T_cam_world;               // truth, per image
-  std::vector<Eigen::Vector3d> points_world;   // truth
+  std::vector<SE3d> T_cam_world;                   // truth, per image
+  std::vector<Eigen::Vector3d> points_world;       // truth
   std::vector<std::vector<int>> point_of_feature;  // [image][feature]: point or -1 (clutter)
 };
 

@@ -23,7 +23,8 @@ constexpr double kColmapPixelShift = 0.5;
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -112,7 +113,8 @@ std::vector<SparseImage> ReadImages(const fs::path& path, const std::set<std::ui
       }
       for (std::size_t k = 0; k < f.size(); k += 3) {
         SparseObservation o;
-        o.uv_px = Eigen::Vector2d(f.Double(k) - kColmapPixelShift, f.Double(k + 1) - kColmapPixelShift);
+        o.uv_px =
+            Eigen::Vector2d(f.Double(k) - kColmapPixelShift, f.Double(k + 1) - kColmapPixelShift);
         o.point_id = f.Int64(k + 2);
         if (o.point_id < -1) f.Fail(k + 2, fmt::format("point id {}", o.point_id));
         image.observations.push_back(o);
@@ -122,8 +124,8 @@ std::vector<SparseImage> ReadImages(const fs::path& path, const std::set<std::ui
     if (IsCommentOrBlank(line)) return;
     const FieldReader f(line, path, no, ' ');
     if (f.size() != 10) {
-      f.Fail(fmt::format("expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME (10 fields), got {}",
-                         f.size()));
+      f.Fail(fmt::format(
+          "expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME (10 fields), got {}", f.size()));
     }
     SparseImage image;
     image.id = ReadId(f, 0, "image id");
@@ -202,8 +204,9 @@ std::vector<SparsePoint> ReadPoints(const fs::path& path, std::vector<SparseImag
 SparseModel ReadColmapTextModel(const fs::path& folder) {
   for (const char* name : {"cameras.txt", "images.txt", "points3D.txt"}) {
     if (!fs::is_regular_file(folder / name)) {
-      throw InputError(folder / name, 0, "missing: a COLMAP text model has cameras.txt, "
-                                         "images.txt and points3D.txt");
+      throw InputError(folder / name, 0,
+                       "missing: a COLMAP text model has cameras.txt, "
+                       "images.txt and points3D.txt");
     }
   }
   SparseModel model;
@@ -229,9 +232,9 @@ void WriteColmapTextModel(const fs::path& folder, const SparseModel& model) {
       cameras += fmt::format("{} PINHOLE {} {} {} {} {} {}\n", c.id, c.width, c.height, c.fx, c.fy,
                              cx, cy);
     } else {
-      cameras += fmt::format("{} OPENCV {} {} {} {} {} {} {} {} {} {}\n", c.id, c.width, c.height,
-                             c.fx, c.fy, cx, cy, c.radtan[0], c.radtan[1], c.radtan[2],
-                             c.radtan[3]);
+      cameras +=
+          fmt::format("{} OPENCV {} {} {} {} {} {} {} {} {} {}\n", c.id, c.width, c.height, c.fx,
+                      c.fy, cx, cy, c.radtan[0], c.radtan[1], c.radtan[2], c.radtan[3]);
     }
   }
   std::size_t num_registered = 0, num_observations = 0;
@@ -244,8 +247,9 @@ void WriteColmapTextModel(const fs::path& folder, const SparseModel& model) {
       "# Image list with two lines of data per image:\n"
       "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
       "#   POINTS2D[] as (X, Y, POINT3D_ID)\n";
-  images += fmt::format("# Number of images: {}, mean observations per image: {}\n", num_registered,
-                        num_registered ? static_cast<double>(num_observations) / num_registered : 0.0);
+  images +=
+      fmt::format("# Number of images: {}, mean observations per image: {}\n", num_registered,
+                  num_registered ? static_cast<double>(num_observations) / num_registered : 0.0);
   std::set<std::uint32_t> registered;
   for (const SparseImage& image : model.images) {
     if (!image.registered) continue;
@@ -269,14 +273,13 @@ void WriteColmapTextModel(const fs::path& folder, const SparseModel& model) {
   std::string points =
       "# 3D point list with one line of data per point:\n"
       "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n";
-  points += fmt::format("# Number of points: {}, mean track length: {}\n", model.points.size(),
-                        model.points.empty()
-                            ? 0.0
-                            : static_cast<double>(track_elements) / model.points.size());
+  points += fmt::format(
+      "# Number of points: {}, mean track length: {}\n", model.points.size(),
+      model.points.empty() ? 0.0 : static_cast<double>(track_elements) / model.points.size());
   for (const SparsePoint& p : model.points) {
-    std::string line = fmt::format("{} {} {} {} {} {} {} {}", p.id, p.point_world.x(),
-                                   p.point_world.y(), p.point_world.z(), int{p.rgb[0]},
-                                   int{p.rgb[1]}, int{p.rgb[2]}, p.error_px);
+    std::string line =
+        fmt::format("{} {} {} {} {} {} {} {}", p.id, p.point_world.x(), p.point_world.y(),
+                    p.point_world.z(), int{p.rgb[0]}, int{p.rgb[1]}, int{p.rgb[2]}, p.error_px);
     for (const TrackElement& e : p.track) {
       MAVIS_CHECK(registered.contains(e.image_id), "point {} observed by unregistered image {}",
                   p.id, e.image_id);

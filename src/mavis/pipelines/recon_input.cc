@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
 #include "mavis/base/errors.h"
 #include "mavis/io/tum_trajectory.h"
@@ -23,7 +23,8 @@ namespace {
 
 bool IsImageFile(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".ppm" || ext == ".pgm" ||
          ext == ".tif" || ext == ".tiff" || ext == ".bmp";
 }
@@ -82,8 +83,10 @@ Eigen::Matrix3d ReadKFile(const fs::path& path) {
 recon::GroundTruthCamera ReadStrechaCamera(const fs::path& path, const std::string& name) {
   const std::vector<Number> n = ReadNumbers(path);
   if (n.size() != 26) {
-    throw InputError(path, 0, fmt::format("expected 26 numbers (K, 3 distortion terms, R, C, "
-                                          "width height), got {}", n.size()));
+    throw InputError(path, 0,
+                     fmt::format("expected 26 numbers (K, 3 distortion terms, R, C, "
+                                 "width height), got {}",
+                                 n.size()));
   }
   recon::GroundTruthCamera camera;
   camera.name = name;
@@ -91,7 +94,8 @@ recon::GroundTruthCamera ReadStrechaCamera(const fs::path& path, const std::stri
   Eigen::Matrix3d R_world_cam;
   for (int k = 0; k < 9; ++k) R_world_cam(k / 3, k % 3) = n[12 + k].value;
   const Eigen::Vector3d C(n[21].value, n[22].value, n[23].value);
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_world_cam, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_world_cam,
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
   if ((R - R_world_cam).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0.0) {
     throw InputError(path, n[12].line, "R is not a rotation");
@@ -120,8 +124,9 @@ std::vector<recon::GroundTruthCamera> ReadMiddleburyPar(const fs::path& path) {
       continue;
     }
     if (fields.size() != 22) {
-      throw InputError(path, no, fmt::format("expected name and 21 numbers (K R t), got {} fields",
-                                             fields.size()));
+      throw InputError(
+          path, no,
+          fmt::format("expected name and 21 numbers (K R t), got {} fields", fields.size()));
     }
     double v[21];
     for (int k = 0; k < 21; ++k) {
@@ -194,7 +199,8 @@ Eigen::Matrix3d ScaleK(Eigen::Matrix3d K, double s) {
 std::optional<Timestamp> StampFromName(const std::string& name) {
   const std::string stem = fs::path(name).stem().string();
   if (stem.empty()) return std::nullopt;
-  const bool digits_only = std::all_of(stem.begin(), stem.end(), [](char c) { return std::isdigit(c); });
+  const bool digits_only =
+      std::all_of(stem.begin(), stem.end(), [](char c) { return std::isdigit(c); });
   if (digits_only && stem.size() >= 10) return static_cast<Timestamp>(std::stoll(stem));
   const std::size_t dot = stem.find('.');
   if (dot != std::string::npos && dot > 0) {
@@ -215,14 +221,16 @@ std::vector<std::optional<SE3d>> MatchKnownPoses(const fs::path& tum,
   const Trajectory trajectory = io::ReadTumTrajectory(tum);
   std::vector<std::optional<SE3d>> poses(names.size());
   bool all_stamped = true;
-  for (const std::string& name : names) all_stamped = all_stamped && StampFromName(name).has_value();
+  for (const std::string& name : names)
+    all_stamped = all_stamped && StampFromName(name).has_value();
   if (all_stamped) {
     constexpr Timestamp kMaxGapNs = 5'000'000;  // 5 ms
     int matched = 0;
     for (std::size_t i = 0; i < names.size(); ++i) {
       const Timestamp t = *StampFromName(names[i]);
-      const auto it = std::lower_bound(trajectory.begin(), trajectory.end(), t,
-                                       [](const StampedPose& p, Timestamp s) { return p.t_ns < s; });
+      const auto it =
+          std::lower_bound(trajectory.begin(), trajectory.end(), t,
+                           [](const StampedPose& p, Timestamp s) { return p.t_ns < s; });
       const StampedPose* best = nullptr;
       if (it != trajectory.end()) best = &*it;
       if (it != trajectory.begin() &&
@@ -235,14 +243,18 @@ std::vector<std::optional<SE3d>> MatchKnownPoses(const fs::path& tum,
       }
     }
     if (matched < 2) {
-      throw InputError(tum, 0, fmt::format("only {} of {} images have a pose within 5 ms of their "
-                                           "time stamp", matched, names.size()));
+      throw InputError(tum, 0,
+                       fmt::format("only {} of {} images have a pose within 5 ms of their "
+                                   "time stamp",
+                                   matched, names.size()));
     }
     return poses;
   }
   if (trajectory.size() != names.size()) {
-    throw InputError(tum, 0, fmt::format("{} poses for {} images whose names are not time stamps: "
-                                         "cannot match them", trajectory.size(), names.size()));
+    throw InputError(tum, 0,
+                     fmt::format("{} poses for {} images whose names are not time stamps: "
+                                 "cannot match them",
+                                 trajectory.size(), names.size()));
   }
   for (std::size_t i = 0; i < names.size(); ++i) poses[i] = trajectory[i].T_world_x.inverse();
   return poses;
@@ -330,8 +342,8 @@ ReconInput LoadReconInput(const fs::path& images_or_dataset, const ReconInputOpt
     input.ground_truth_source = "gt_dense_cameras/*.camera";
     if (input.calibration_source.empty()) input.calibration_source = input.ground_truth_source;
   }
-  const bool all_calibrated =
-      std::all_of(K_original.begin(), K_original.end(), [](const auto& K) { return K.has_value(); });
+  const bool all_calibrated = std::all_of(K_original.begin(), K_original.end(),
+                                          [](const auto& K) { return K.has_value(); });
   input.calibrated = all_calibrated;
   if (!all_calibrated) {
     if (!input.calibration_source.empty()) {
@@ -354,7 +366,10 @@ ReconInput LoadReconInput(const fs::path& images_or_dataset, const ReconInputOpt
     }
     const SparseCamera camera =
         CameraFromK(ScaleK(K, input.scales[i]), input.images[i].cols, input.images[i].rows);
-    const std::vector<double> key = {camera.fx, camera.fy, camera.cx, camera.cy,
+    const std::vector<double> key = {camera.fx,
+                                     camera.fy,
+                                     camera.cx,
+                                     camera.cy,
                                      static_cast<double>(camera.width),
                                      static_cast<double>(camera.height)};
     const auto [it, inserted] = camera_of.try_emplace(key, static_cast<int>(input.cameras.size()));

@@ -32,20 +32,20 @@
 namespace mavis::pipelines {
 
 struct ReconInputOptions {
-  int max_size_px = 0;  // 0: keep the size
+  int max_size_px = 0;                    // 0: keep the size
   std::filesystem::path known_poses_tum;  // empty: none
   void Check() const;
 };
 
 struct ReconInput {
   std::filesystem::path image_root;
-  std::vector<std::string> names;          // relative to image_root
-  std::vector<cv::Mat> images;             // CV_8UC3 BGR, downscaled
-  std::vector<double> scales;              // applied to each image
-  std::vector<SparseCamera> cameras;       // ids 1..m
-  std::vector<int> image_camera;           // index into cameras
-  std::string calibration_source;          // where the intrinsics came from
-  bool calibrated = false;                 // false: guessed focal length
+  std::vector<std::string> names;                      // relative to image_root
+  std::vector<cv::Mat> images;                         // CV_8UC3 BGR, downscaled
+  std::vector<double> scales;                          // applied to each image
+  std::vector<SparseCamera> cameras;                   // ids 1..m
+  std::vector<int> image_camera;                       // index into cameras
+  std::string calibration_source;                      // where the intrinsics came from
+  bool calibrated = false;                             // false: guessed focal length
   std::vector<recon::GroundTruthCamera> ground_truth;  // empty when none
   std::string ground_truth_source;
   std::vector<std::optional<SE3d>> known_T_cam_world;  // empty unless known_poses_tum

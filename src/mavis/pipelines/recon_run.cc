@@ -4,8 +4,8 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "mavis/base/errors.h"
 #include "mavis/io/colmap_text_model.h"
@@ -135,7 +135,14 @@ ReconRunResult RunRecon(const fs::path& images_or_dataset, const ReconRunOptions
                                            stage_progress("matching"));
     clock.Done("matching");
     result.num_pairs = static_cast<int>(problem.pairs.size());
-    for (const auto& pair : problem.pairs) result.num_verified_pairs += pair.verified ? 1 : 0;
+    for (const auto& pair : problem.pairs) {
+      result.num_verified_pairs += pair.verified ? 1 : 0;
+      recon::ImagePairMatches summary = pair;
+      summary.inliers.clear();
+      summary.num_putative = pair.num_putative;
+      summary.message = pair.verified ? std::to_string(pair.inliers.size()) : pair.message;
+      result.pairs.push_back(std::move(summary));
+    }
     for (int i = 0; i < result.num_images; ++i) {
       recon::SfmImage image;
       image.name = input.names[i];
@@ -253,6 +260,12 @@ void WriteReconRun(const fs::path& out, const ReconRunResult& result) {
   for (const StageTiming& t : result.timings) csv += fmt::format("{},{:.3f}\n", t.stage, t.seconds);
   WriteTextFile(out / "timings.csv", csv);
   WriteTextFile(out / "metrics.json", FormatReconMetricsJson(result));
+  std::string pairs = "image1,image2,putative,verified,inliers_or_reason\n";
+  for (const recon::ImagePairMatches& p : result.pairs) {
+    pairs += fmt::format("{},{},{},{},\"{}\"\n", p.image1, p.image2, p.num_putative,
+                         p.verified ? 1 : 0, p.message);
+  }
+  WriteTextFile(out / "pairs.csv", pairs);
   std::string unregistered;
   for (const std::string& line : result.sfm.unregistered) unregistered += line + "\n";
   WriteTextFile(out / "unregistered.txt", unregistered);
@@ -261,8 +274,10 @@ void WriteReconRun(const fs::path& out, const ReconRunResult& result) {
     std::error_code ec;
     fs::create_directories(out / "dense", ec);
     if (ec) throw InputError(out / "dense", 0, "cannot create folder: " + ec.message());
-    if (result.dense.fused_points.size() > 0) io::WritePly(out / "dense" / "fused.ply", result.dense.fused_points);
-    if (!result.dense.surface.vertices.empty()) io::WritePly(out / "dense" / "mesh.ply", result.dense.surface);
+    if (result.dense.fused_points.size() > 0)
+      io::WritePly(out / "dense" / "fused.ply", result.dense.fused_points);
+    if (!result.dense.surface.vertices.empty())
+      io::WritePly(out / "dense" / "mesh.ply", result.dense.surface);
   }
 #endif
 }

@@ -10,6 +10,7 @@
 //   out/timings.csv                            stage,seconds
 //   out/metrics.json                           counts, reprojection error, stage timings and,
 //                                              with ground truth, the pose errors after Sim3
+//   out/pairs.csv                              per matched pair: putative, verified matches
 //   out/unregistered.txt                       images SfM could not register, with the reason
 
 #include <filesystem>
@@ -56,6 +57,7 @@ struct ReconRunResult {
   int num_features = 0;  // summed over images
   int num_pairs = 0;     // matched
   int num_verified_pairs = 0;
+  std::vector<recon::ImagePairMatches> pairs;  // matched pairs, without their matches
   SparseModel model;
   recon::SfmReport sfm;  // default when from_colmap
   std::optional<recon::SfmAccuracy> accuracy;

@@ -147,7 +147,7 @@ void Finish(internal::SfmMapper& mapper, const SfmOptions& options, SfmReport& r
     t0 = Clock::now();
     const BundleReport ba = mapper.Adjust({}, options.global_ba_iterations);
     spdlog::debug("sfm: global BA {:.3f} -> {:.3f} px ({} residuals): {}", ba.initial_rms_px,
-                 ba.final_rms_px, ba.num_residuals, ba.message);
+                  ba.final_rms_px, ba.num_residuals, ba.message);
     ++report.num_global_ba;
     report.timings.bundle_adjustment_s += SecondsSince(t0);
     t0 = Clock::now();
@@ -291,7 +291,8 @@ SfmResult RunKnownPoseSfm(const SfmProblem& problem,
   // (those the other images triangulated) is replaced by PnP on them; the prior still pulls.
   bool relocalized = false;
   for (int i = 0; i < mapper.num_images(); ++i) {
-    if (!T_cam_world[i] || mapper.NumActiveObservations(i) >= 0.5 * mapper.NumVisiblePoints(i)) continue;
+    if (!T_cam_world[i] || mapper.NumActiveObservations(i) >= 0.5 * mapper.NumVisiblePoints(i))
+      continue;
     const PnpResult pnp = mapper.RelocalizeImage(i);
     spdlog::info("sfm: pose prior of {} disagrees with the points; PnP: {}", problem.images[i].name,
                  pnp.success ? fmt::format("{} inliers", pnp.num_inliers) : pnp.message);

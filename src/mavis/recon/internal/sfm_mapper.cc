@@ -104,7 +104,8 @@ PnpResult SfmMapper::Register(int image) {
   if (!result.success) return result;
   if (result.num_inliers < options_.min_pnp_inliers) {
     result.success = false;
-    result.message = fmt::format("{} PnP inliers < {}", result.num_inliers, options_.min_pnp_inliers);
+    result.message =
+        fmt::format("{} PnP inliers < {}", result.num_inliers, options_.min_pnp_inliers);
     return result;
   }
   if (registered_[image]) {
@@ -272,8 +273,7 @@ std::vector<int> SfmMapper::CovisibleImages(int image, int n) const {
   for (int i = 0; i < num_images(); ++i) {
     if (shared[i] > 0 && registered_[i]) order.push_back(i);
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return shared[a] > shared[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return shared[a] > shared[b]; });
   if (static_cast<int>(order.size()) > n) order.resize(n);
   return order;
 }
@@ -302,7 +302,8 @@ BundleReport SfmMapper::Adjust(const std::vector<int>& free_images, int max_iter
   BundleProblem ba;
   std::map<int, int> pose_index;
   const auto pose_of = [&](int image) {
-    const auto [it, inserted] = pose_index.try_emplace(image, static_cast<int>(ba.T_cam_world.size()));
+    const auto [it, inserted] =
+        pose_index.try_emplace(image, static_cast<int>(ba.T_cam_world.size()));
     if (inserted) {
       ba.T_cam_world.push_back(T_cam_world_[image]);
       bool fixed = !is_free[image];

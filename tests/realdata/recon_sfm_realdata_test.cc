@@ -1,0 +1,82 @@
+// SfM on real images with ground-truth cameras: every view registers, and after a Sim3 alignment
+// of the camera centres the poses agree with the truth; the model's points, reprojected with the
+// given calibration, land on their keypoints. Images are downscaled to keep each case under a
+// minute on two cores; the thresholds hold the measured values (docs/recon.md) with a margin.
+
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "mavis/pipelines/recon_run.h"
+#include "test_support.h"
+
+namespace mavis::pipelines {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Expectation {
+  const char* dataset;
+  int max_size_px;
+  int num_images;
+  double max_mean_center_error;  // ground-truth units
+  double max_mean_rotation_deg;
+  double max_truth_reprojection_px;
+};
+
+ReconRunResult Run(const fs::path& dir, int max_size_px) {
+  ReconRunOptions options;
+  options.dense = false;
+  options.input.max_size_px = max_size_px;
+  return RunRecon(dir, options);
+}
+
+void Check(const Expectation& e) {
+  const fs::path dir = mavis::testing::SharedDataDir() / e.dataset;
+  if (!fs::exists(dir)) GTEST_SKIP() << "no dataset at " << dir;
+  const ReconRunResult result = Run(dir, e.max_size_px);
+  EXPECT_EQ(result.num_images, e.num_images);
+  EXPECT_EQ(result.sfm.num_registered, e.num_images);
+  EXPECT_LT(result.sfm.mean_reprojection_error_px, 1.0);
+  ASSERT_TRUE(result.accuracy.has_value());
+  ASSERT_TRUE(result.accuracy->ok) << result.accuracy->message;
+  const recon::SfmAccuracy& a = *result.accuracy;
+  EXPECT_EQ(a.num_compared, e.num_images);
+  EXPECT_LT(a.mean_center_error, e.max_mean_center_error);
+  EXPECT_LT(a.mean_rotation_error_deg, e.max_mean_rotation_deg);
+  EXPECT_LT(a.mean_truth_reprojection_px, e.max_truth_reprojection_px);
+  ::testing::Test::RecordProperty("mean_center_error", std::to_string(a.mean_center_error));
+  ::testing::Test::RecordProperty("mean_rotation_error_deg",
+                                  std::to_string(a.mean_rotation_error_deg));
+  std::cout << e.dataset << ": " << result.sfm.num_registered << "/" << result.num_images
+            << " registered, " << result.sfm.num_points << " points, reprojection "
+            << result.sfm.mean_reprojection_error_px << " px; centre error " << a.mean_center_error
+            << " mean / " << a.max_center_error << " max; rotation " << a.mean_rotation_error_deg
+            << " deg mean; with the true cameras " << a.mean_truth_reprojection_px << " px\n";
+}
+
+// Measured at 1024 px: centre 3.4 mm mean / 5.5 mm max, rotation 0.035 deg mean / 0.059 max,
+// 0.39 px reprojection with the LIDAR cameras.
+TEST(ReconRealData, FountainP11MatchesTheLidarCameras) {
+  Check({"strecha_fountain_p11", 1024, 11, 0.01, 0.1, 1.0});
+}
+
+// Measured: 47/47, centre 1.5 mm mean (the object is ~16 cm across), rotation 0.23 deg mean,
+// 4.5 px reprojection with the given P matrices (intrinsics held at the given K).
+TEST(ReconRealData, TempleRingRegistersAllViews) {
+  Check({"middlebury_templeRing", 0, 47, 0.004, 0.5, 8.0});
+}
+
+// Known gaps (docs/recon.md): the 16-view sparse rings (22.5 deg steps) register only 4
+// (templeSparseRing) and 6 (dinoSparseRing, ~200 SIFT features per view) of 16 views: most views
+// share matches with a single registered neighbour, so their tracks are never triangulated.
+TEST(ReconRealData, DISABLED_TempleSparseRingRegistersAllViews) {
+  Check({"middlebury_templeSparseRing", 0, 16, 0.004, 0.5, 8.0});
+}
+
+TEST(ReconRealData, DISABLED_DinoSparseRingRegistersAllViews) {
+  Check({"middlebury_dinoSparseRing", 0, 16, 0.004, 0.5, 8.0});
+}
+
+}  // namespace
+}  // namespace mavis::pipelines
