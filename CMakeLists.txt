@@ -51,7 +51,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/src/mavis/eval/CMakeLists.txt)
   add_subdirectory(src/mavis/eval)
 endif()
 # The estimator group (DESIGN.md section 1) and the pipelines that wire it to sources.
-foreach(module vo slam fusion control recon pipelines)
+foreach(module vo slam fusion control recon nbv coslam pipelines)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/mavis/${module}/CMakeLists.txt)
     add_subdirectory(src/mavis/${module})
   endif()

@@ -16,7 +16,7 @@ target_compile_definitions(mavis PRIVATE MAVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 # main.cc registers exactly the commands that are built.
 if(TARGET mavis::pipelines)
   target_link_libraries(mavis PRIVATE mavis::pipelines)
-  foreach(command sim fly vo slam recon)
+  foreach(command sim fly vo slam recon fuse model follow coslam)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/commands/${command}_command.cc)
       target_sources(mavis PRIVATE commands/${command}_command.cc)
       string(TOUPPER ${command} _upper)

@@ -32,6 +32,18 @@ int main(int argc, char** argv) {
 #ifdef MAVIS_COMMAND_RECON
   mavis::apps::RegisterReconCommand(app);
 #endif
+#ifdef MAVIS_COMMAND_FUSE
+  mavis::apps::RegisterFuseCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_MODEL
+  mavis::apps::RegisterModelCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_FOLLOW
+  mavis::apps::RegisterFollowCommand(app);
+#endif
+#ifdef MAVIS_COMMAND_COSLAM
+  mavis::apps::RegisterCoslamCommand(app);
+#endif
 #ifdef MAVIS_COMMAND_SIM
   mavis::apps::RegisterSimCommand(app);
 #endif

@@ -17,5 +17,9 @@ void RegisterFlyCommand(CLI::App& app);
 void RegisterVoCommand(CLI::App& app);
 void RegisterSlamCommand(CLI::App& app);
 void RegisterReconCommand(CLI::App& app);
+void RegisterFuseCommand(CLI::App& app);
+void RegisterModelCommand(CLI::App& app);
+void RegisterFollowCommand(CLI::App& app);
+void RegisterCoslamCommand(CLI::App& app);
 
 }  // namespace mavis::apps

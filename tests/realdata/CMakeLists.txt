@@ -6,6 +6,6 @@ mavis_add_test(realdata_euroc_test
   LABELS realdata)
 
 # Later capabilities list their own cases, one owner a file.
-foreach(_part slam recon mvs fusion)
+foreach(_part slam recon mvs fusion coslam)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}.cmake OPTIONAL)
 endforeach()
