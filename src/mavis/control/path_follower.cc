@@ -28,6 +28,7 @@ void PathFollowerOptions::Check() const {
   MAVIS_CHECK_OPTION_LE(yaw_limit, 1.0);
   MAVIS_CHECK_OPTION_GE(velocity_feed_forward_xy, 0.0);
   MAVIS_CHECK_OPTION_GE(velocity_feed_forward_z, 0.0);
+  MAVIS_CHECK_OPTION_GE(descent_gain, 1.0);
   MAVIS_CHECK_OPTION_GE(acceleration_feed_forward_s, 0.0);
   MAVIS_CHECK_OPTION_GT(first_dt_s, 0.0);
   MAVIS_CHECK_OPTION_GE(max_dt_s, first_dt_s);
@@ -44,6 +45,7 @@ PathFollowerOptions ArDrone2PathFollowerOptions() {
   // depend on fusion, so the two numbers are repeated here).
   o.velocity_feed_forward_xy = 1.0 / (17.8 * 35.0 * kDeg);
   o.velocity_feed_forward_z = 1.0 / 1.0;
+  o.descent_gain = 2.0;                        // g(u) = 2u for u < 0
   o.acceleration_feed_forward_s = 1.0 / 0.58;  // 1 / c1
   return o;
 }
@@ -97,6 +99,7 @@ PathFollowerOutput PathFollower::Update(const VehicleState& state, const PathSam
   out.command.roll = roll_.Update(e.y(), de.y(), dt, -k * v_ref.y()).output;
   out.command.gaz =
       gaz_.Update(e.z(), de.z(), dt, options_.velocity_feed_forward_z * ref.v_world.z()).output;
+  if (out.command.gaz < 0.0) out.command.gaz /= options_.descent_gain;
   out.yaw_error_rad = Wrap(ref.yaw_rad - yaw);
   out.command.yaw_rate =
       std::clamp(options_.yaw_kp * out.yaw_error_rad, -options_.yaw_limit, options_.yaw_limit);

@@ -9,7 +9,7 @@
 //   e_body  = Rz(-yaw) (p_ref - p),   de_body = Rz(-yaw) (v_ref - v)   (heading frame)
 //   pitch   = PathPid(e_body.x, de_body.x) + k_ff (v_ref + a_ref / c1)_body.x
 //   roll    = PathPid(e_body.y, de_body.y) - k_ff (v_ref + a_ref / c1)_body.y
-//   gaz     = PathPid(e_z, de_z)           + v_ref_z / c8
+//   gaz     = PathPid(e_z, de_z)           + v_ref_z / c8, divided by descent_gain when < 0
 //   yaw_rate = sat(k_yaw wrap(yaw_ref - yaw))                     (yaw and height hold)
 //
 // with the D terms on the velocity error (the thesis' path variant) and a model-based velocity
@@ -45,6 +45,10 @@ struct PathFollowerOptions {
   double yaw_limit = 0.4;
   double velocity_feed_forward_xy = 0.0;  // tilt command per m/s of reference velocity
   double velocity_feed_forward_z = 0.0;   // gaz per m/s
+  // The identified model descends descent_gain times faster per unit of gaz than it climbs
+  // (tum_ardrone: g(u) = 2u for u < 0). A negative gaz is divided by it, so that the height loop
+  // and its feed-forward see one plant gain both ways; 1: symmetric.
+  double descent_gain = 1.0;
   // The reference acceleration enters the velocity feed-forward as v_ref + this x a_ref: the
   // model's v' = c1 (c2 c4 u - v) is held on the reference by u = (v_ref + a_ref / c1) / (c2 c4).
   double acceleration_feed_forward_s = 0.0;
