@@ -10,7 +10,8 @@
 # DATASET is a folder `mavis recon` accepts (e.g. ../shared/data/middlebury_templeSparseRing).
 # MAX_SIZE_PX (default 0: full size) downscales for both (COLMAP: SiftExtraction.max_image_size).
 # Environment: MAVIS (the mavis binary, default build/bin/mavis), COLMAP (default colmap),
-# THREADS (default 2), MAPPER_TIMEOUT (seconds, default 900).
+# THREADS (default 2), MAPPER_TIMEOUT (seconds, default 900), INIT_PAIR ("ID1,ID2": COLMAP image
+# ids of the initial pair, which skips COLMAP's own search for one).
 set -euo pipefail
 
 dataset=${1:?usage: compare_colmap.sh DATASET [MAX_SIZE_PX] [WORK_DIR]}
@@ -55,15 +56,21 @@ t0=$(now)
   --SiftMatching.use_gpu 0 --SiftMatching.num_threads "$threads" >> "$work/colmap/log.txt" 2>&1
 # Debian's COLMAP 3.8 can spin forever in "Finding good initial image pair" (colmap issues #1345,
 # #1911): bound it.
+init_arg=()
+if [[ -n "${INIT_PAIR:-}" ]]; then
+  init_arg=(--Mapper.init_image_id1 "${INIT_PAIR%,*}" --Mapper.init_image_id2 "${INIT_PAIR#*,}")
+fi
 if ! timeout "${MAPPER_TIMEOUT:-900}" "$colmap" mapper --database_path "$work/colmap/db.db" --image_path "$images" \
   --output_path "$work/colmap/sparse" --Mapper.num_threads "$threads" \
   --Mapper.ba_refine_focal_length 0 --Mapper.ba_refine_principal_point 0 \
-  --Mapper.ba_refine_extra_params 0 >> "$work/colmap/log.txt" 2>&1; then
+  --Mapper.ba_refine_extra_params 0 "${init_arg[@]}" >> "$work/colmap/log.txt" 2>&1; then
   echo "colmap mapper failed or timed out (MAPPER_TIMEOUT=${MAPPER_TIMEOUT:-900} s); see $work/colmap/log.txt" >&2
   exit 1
 fi
 t1=$(now)
-"$colmap" model_converter --input_path "$work/colmap/sparse/0" --output_path "$work/colmap/txt" \
+# The mapper may split the images into several models: take the largest.
+largest=$(dirname "$(ls -S "$work"/colmap/sparse/*/images.bin | head -1)")
+"$colmap" model_converter --input_path "$largest" --output_path "$work/colmap/txt" \
   --output_type TXT >> "$work/colmap/log.txt" 2>&1
 colmap_s=$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.1f", b - a}')
 

@@ -48,9 +48,7 @@ vehicles:
       ground_truth: {rate_hz: 50}
 )";
 
-// Fails for now (issue 6 open): the evaluation of the short-circle run stops on an empty mesh.
-// Enabled again with the fix.
-TEST(MvsE2eTest, DISABLED_StructureCircleIsAccurateAndComplete) {
+TEST(MvsE2eTest, StructureCircleIsAccurateAndComplete) {
   const fs::path out = fs::temp_directory_path() / "mavis_mvs_e2e";
   fs::remove_all(out);
   sim::Scenario scenario = sim::ParseScenarioYaml(kScenario, "structure_mvs_short.yaml");
@@ -65,6 +63,7 @@ TEST(MvsE2eTest, DISABLED_StructureCircleIsAccurateAndComplete) {
   const testing::SimMvsScene scene = testing::LoadSimMvsScene(out);
   ASSERT_EQ(scene.images.size(), 21u);
   ASSERT_FALSE(scene.ground_truth.triangles.empty());
+  ASSERT_FALSE(scene.scene_mesh.triangles.empty());
 
   recon::DenseOptions options;
   options.poisson_depth = 7;  // keeps the test short; docs/mvs.md uses 9
@@ -80,10 +79,12 @@ TEST(MvsE2eTest, DISABLED_StructureCircleIsAccurateAndComplete) {
   RecordProperty("completeness_tau", std::to_string(a.completeness_tau));
   std::printf("mean %.4f m, RMS %.4f m, completeness %.1f %% (tau 5 cm), %.1f %% (10 cm)\n",
               a.mean_m, a.rms_m, 100 * a.completeness_tau, 100 * a.completeness_2tau);
-  // Measured when written: mean 0.062 m, completeness 43 % (tau) and 50 % (2 tau); the circle
-  // alone never sees the roof from above nor the hidden faces of the ground truth.
-  EXPECT_LT(a.mean_m, 0.12);
-  EXPECT_GT(a.completeness_2tau, 0.35);
+  // Measured: mean 0.054 m, RMS 0.120 m, completeness 42.5 % (tau) and 50.3 % (2 tau); the
+  // circle alone never sees the roof from above nor the hidden faces of the ground truth.
+  EXPECT_LT(a.mean_m, 0.08);
+  EXPECT_LT(a.rms_m, 0.18);
+  EXPECT_GT(a.completeness_tau, 0.36);
+  EXPECT_GT(a.completeness_2tau, 0.43);
   fs::remove_all(out);
 }
 

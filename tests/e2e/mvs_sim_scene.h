@@ -125,6 +125,8 @@ inline SimMvsScene LoadSimMvsScene(const std::filesystem::path& dir,
   }
   if (fs::exists(dir / "structure_gt.ply"))
     scene.ground_truth = io::ReadPlyMesh(dir / "structure_gt.ply");
+  if (fs::exists(dir / "scene_mesh.ply"))
+    scene.scene_mesh = io::ReadPlyMesh(dir / "scene_mesh.ply");
 
   // Sparse points: corners with their depth, tracked by depth agreement.
   std::mt19937_64 rng(options.seed);

@@ -67,13 +67,17 @@ TEST(ReconRealData, TempleRingRegistersAllViews) {
   Check({"middlebury_templeRing", 0, 47, 0.004, 0.5, 8.0});
 }
 
-// Known gaps (docs/recon.md): the 16-view sparse rings (22.5 deg steps) register only 4
-// (templeSparseRing) and 6 (dinoSparseRing, ~200 SIFT features per view) of 16 views: most views
-// share matches with a single registered neighbour, so their tracks are never triangulated.
-TEST(ReconRealData, DISABLED_TempleSparseRingRegistersAllViews) {
-  Check({"middlebury_templeSparseRing", 0, 16, 0.004, 0.5, 8.0});
+// 16 views 22.5 deg apart: most tracks span two views, so most views register from the two-view
+// geometry with a registered neighbour (SfmOptions::two_view_registration). Measured: 16/16,
+// centre 2.5 mm mean / 6.9 mm max, rotation 0.29 deg mean, 1.06 px with the given P matrices.
+TEST(ReconRealData, TempleSparseRingRegistersAllViews) {
+  Check({"middlebury_templeSparseRing", 0, 16, 0.004, 0.5, 2.0});
 }
 
+// Known gap (docs/recon.md): 9 of 16 register (6 before the denser SIFT and the two-view
+// registration). Two weak links of the ring (dinoSR0005-0006-0007 with 19 and 16 verified
+// matches, 0012-0013-0014 with 31 and 19) leave the views between them with 0-2 model points
+// when their turn comes, too few to fix the scale of a two-view pose.
 TEST(ReconRealData, DISABLED_DinoSparseRingRegistersAllViews) {
   Check({"middlebury_dinoSparseRing", 0, 16, 0.004, 0.5, 8.0});
 }

@@ -91,5 +91,31 @@ TEST(IncrementalSfm, NamesTheImageThatCannotRegister) {
   EXPECT_FALSE(result.model.images[5].registered);
 }
 
+// With a PnP minimum no image can reach, every image after the initial pair must come in through
+// the two-view registration (relative pose to a registered neighbour, scale from the model
+// points it sees), and the poses must still agree with the truth after bundle adjustment.
+TEST(IncrementalSfm, RegistersFromTwoViewGeometryWhenPnpCannot) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 8;
+  so.outlier_ratio = 0.05;
+  const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  SfmOptions options;
+  options.min_pnp_inliers = 100000;
+  const SfmResult result = RunIncrementalSfm(scene.problem, options);
+  ASSERT_TRUE(result.report.success) << result.report.message;
+  EXPECT_EQ(result.report.num_registered, 8);
+  EXPECT_LT(result.report.mean_reprojection_error_px, 0.5);
+  const SfmAccuracy accuracy = EvaluateSfm(result.model, Truth(scene));
+  ASSERT_TRUE(accuracy.ok) << accuracy.message;
+  EXPECT_LT(accuracy.max_center_error, 0.01);
+  EXPECT_LT(accuracy.max_rotation_error_deg, 0.1);  // measured 0.059 (PnP path: < 0.05)
+
+  // Without it only the initial pair registers, and the others say why.
+  options.two_view_registration = false;
+  const SfmResult pnp_only = RunIncrementalSfm(scene.problem, options);
+  EXPECT_EQ(pnp_only.report.num_registered, 2);
+  EXPECT_EQ(pnp_only.report.unregistered.size(), 6u);
+}
+
 }  // namespace
 }  // namespace mavis::recon

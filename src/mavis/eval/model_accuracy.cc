@@ -199,6 +199,8 @@ ModelAccuracy EvaluateModelAccuracy(const TriangleMesh& model, const TriangleMes
   options.Check();
   MAVIS_CHECK(!ground_truth.triangles.empty(), "the ground truth needs faces");
   MAVIS_CHECK(!model.vertices.empty(), "the model is empty");
+  MAVIS_CHECK(accuracy_reference == nullptr || !accuracy_reference->triangles.empty(),
+              "the accuracy reference needs faces");
   ModelAccuracy out;
   out.tau_m = options.tau_m;
   double spacing = options.sample_spacing_m > 0.0 ? options.sample_spacing_m : 0.5 * options.tau_m;

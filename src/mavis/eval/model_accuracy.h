@@ -48,7 +48,8 @@ struct ModelAccuracy {
   std::int64_t num_gt_samples = 0;
 };
 
-// Throws InvalidOptions for bad options; a ground truth without faces or an empty model is a
+// Throws InvalidOptions for bad options; a ground truth without faces, an empty model or an
+// accuracy reference without faces is a
 // MAVIS_CHECK failure (the CLI checks the files first). accuracy_reference: when given, accuracy
 // distances go to this mesh instead (the whole scene, so that the ground and other objects
 // around the structure are judged against what they are); completeness and the crop box still

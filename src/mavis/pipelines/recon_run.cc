@@ -244,7 +244,15 @@ std::string FormatReconMetricsJson(const ReconRunResult& result) {
                     {"depth", t.depth_s},
                     {"fusion", t.fusion_s},
                     {"poisson", t.poisson_s},
-                    {"total", t.total_s}}}};
+                    {"total", t.total_s}}},
+                  {"cpu_s",
+                   {{"prepare", t.prepare_cpu_s},
+                    {"mesh", t.mesh_cpu_s},
+                    {"solve", t.solve_cpu_s},
+                    {"raster", t.raster_cpu_s},
+                    {"fusion", t.fusion_cpu_s},
+                    {"poisson", t.poisson_cpu_s},
+                    {"total", t.cpu_s}}}};
   }
 #endif
   nlohmann::json timings = nlohmann::json::object();

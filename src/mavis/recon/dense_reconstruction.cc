@@ -34,6 +34,12 @@ double ProcessCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -166,10 +172,10 @@ void DenseOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(fusion_check_views, min_consistent_views);
   EdgeOptions{min_edge_length_px, edge_sample_spacing_px, max_edge_segments, 2.0}.Check();
   DepthMeshOptions{border_spacing_px, grid_spacing_px, 3.0}.Check();
-  LinearMvsOptions{pyramid_levels,        iterations,          sample_step_px,
-                   photo_weight,          anchor_weight,       smooth_weight,
-                   edge_smooth_factor,    huber_intensity,     max_photo_residual,
-                   max_grazing_angle_deg, min_texture_gradient}
+  LinearMvsOptions{pyramid_levels,        iterations,           sample_step_px,
+                   photo_weight,          anchor_weight,        smooth_weight,
+                   edge_smooth_factor,    huber_intensity,      max_photo_residual,
+                   max_grazing_angle_deg, min_texture_gradient, fine_iterations}
       .Check();
   FusionOptions{min_consistent_views, max_relative_depth_diff,
                 max_normal_angle_deg, fusion_pixel_step,
@@ -220,10 +226,14 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
   }
 
   std::vector<View> views(active.size());
+  std::vector<double> prepare_cpu(active.size(), 0.0);
   ParallelFor(static_cast<int>(active.size()), threads, [&](int k) {
+    const double c0 = ThreadCpuSeconds();
     views[k] = PrepareView(model, active[k], images[active[k]], options.image_scale);
     views[k].pyramid = MakeImagePyramid(views[k].grey, options.pyramid_levels);
+    prepare_cpu[k] = ThreadCpuSeconds() - c0;
   });
+  for (const double c : prepare_cpu) result.timings.prepare_cpu_s += c;
 
   // Neighbours for stereo (baseline angle, view angle, shared points) and for fusion checks.
   const int n = static_cast<int>(views.size());
@@ -273,18 +283,20 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
                                  options.max_edge_segments, 2.0};
   const DepthMeshOptions mesh_options{options.border_spacing_px, options.grid_spacing_px, 3.0};
   const LinearMvsOptions mvs_options{
-      options.pyramid_levels,        options.iterations,          options.sample_step_px,
-      options.photo_weight,          options.anchor_weight,       options.smooth_weight,
-      options.edge_smooth_factor,    options.huber_intensity,     options.max_photo_residual,
-      options.max_grazing_angle_deg, options.min_texture_gradient};
+      options.pyramid_levels,        options.iterations,           options.sample_step_px,
+      options.photo_weight,          options.anchor_weight,        options.smooth_weight,
+      options.edge_smooth_factor,    options.huber_intensity,      options.max_photo_residual,
+      options.max_grazing_angle_deg, options.min_texture_gradient, options.fine_iterations};
   std::vector<DepthMap> maps(n);
   std::vector<double> mesh_s(n, 0.0), solve_s(n, 0.0);
+  std::vector<double> mesh_cpu(n, 0.0), solve_cpu(n, 0.0), raster_cpu(n, 0.0);
   std::vector<double> median_depth(n, 0.0);
   std::mutex progress_mutex;
   int done = 0;
   const Clock::time_point t_depth = Clock::now();
   ParallelFor(n, threads, [&](int r) {
     const Clock::time_point t0 = Clock::now();
+    const double c0 = ThreadCpuSeconds();
     const View& view = views[r];
     DepthMeshStats& stats = result.images[view.model_index];
     stats.num_neighbors = static_cast<int>(stereo[r].size());
@@ -313,7 +325,9 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
       const std::vector<EdgePolyline> edges = ExtractEdgePolylines(view.grey, edge_options);
       DepthMesh mesh = BuildDepthMesh(w, h, anchors, edges, mesh_options);
       const Clock::time_point t1 = Clock::now();
+      const double c1 = ThreadCpuSeconds();
       mesh_s[r] = Seconds(t0, t1);
+      mesh_cpu[r] = c1 - c0;
       std::vector<NeighborView> neighbors;
       const SE3d T_ref_world = view.T_cam_world;
       for (int j : stereo[r]) {
@@ -324,7 +338,10 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
       const LinearMvsSummary s =
           SolveLinearMvs(view.pyramid, view.camera, neighbors, &mesh, mvs_options);
       solve_s[r] = Seconds(t1, Clock::now());
+      const double c2 = ThreadCpuSeconds();
+      solve_cpu[r] = c2 - c1;
       maps[r] = RasterizeDepthMesh(mesh, view.camera, view.T_cam_world, w, h);
+      raster_cpu[r] = ThreadCpuSeconds() - c2;
       stats.solved = true;
       stats.num_vertices = static_cast<int>(mesh.mesh.vertices.size());
       stats.num_triangles = static_cast<int>(mesh.mesh.triangles.size());
@@ -345,6 +362,9 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
   for (int r = 0; r < n; ++r) {
     result.timings.mesh_s += mesh_s[r];
     result.timings.solve_s += solve_s[r];
+    result.timings.mesh_cpu_s += mesh_cpu[r];
+    result.timings.solve_cpu_s += solve_cpu[r];
+    result.timings.raster_cpu_s += raster_cpu[r];
   }
   if (result.num_solved_images() == 0) {
     throw InputError("sparse model", 0,
@@ -355,6 +375,7 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
 
   // Fusion.
   const Clock::time_point t_fusion = Clock::now();
+  const double cpu_fusion = ProcessCpuSeconds();
   FusionOptions fusion_options{options.min_consistent_views, options.max_relative_depth_diff,
                                options.max_normal_angle_deg, options.fusion_pixel_step,
                                options.voxel_size_m,         threads};
@@ -376,13 +397,20 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
   for (int r = 0; r < n; ++r) colours[r] = views[r].colour;
   result.fused_points = FuseDepthMaps(maps, fusion, colours, fusion_options);
   result.timings.fusion_s = Seconds(t_fusion, Clock::now());
+  result.timings.fusion_cpu_s = ProcessCpuSeconds() - cpu_fusion;
+  if (options.keep_depth_maps) {
+    result.depth_maps.resize(model.images.size());
+    for (int r = 0; r < n; ++r) result.depth_maps[views[r].model_index] = std::move(maps[r]);
+  }
 
   if (options.build_surface) {
     const Clock::time_point t_poisson = Clock::now();
+    const double cpu_poisson = ProcessCpuSeconds();
     result.surface = PoissonSurface(result.fused_points,
                                     {options.poisson_depth, options.poisson_density_quantile,
                                      options.surface_max_distance_m, threads});
     result.timings.poisson_s = Seconds(t_poisson, Clock::now());
+    result.timings.poisson_cpu_s = ProcessCpuSeconds() - cpu_poisson;
   }
   result.timings.total_s = Seconds(t_start, Clock::now());
   result.timings.cpu_s = ProcessCpuSeconds() - cpu_start;

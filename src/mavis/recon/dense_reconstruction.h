@@ -15,6 +15,7 @@
 #include "mavis/geometry/point_cloud.h"
 #include "mavis/geometry/sparse_model.h"
 #include "mavis/geometry/triangle_mesh.h"
+#include "mavis/recon/depth_maps.h"
 
 namespace mavis::recon {
 
@@ -39,6 +40,8 @@ struct DenseOptions {
   // Energy and solver.
   int pyramid_levels = 2;       // coarse to fine: level L works on the image downscaled 2^L
   int iterations = 4;           // Gauss-Newton steps per level
+  int fine_iterations = 3;      // steps at full resolution; < 0: `iterations` (3: as accurate
+                                // as 4 on the structure bench, 10 % less solve time)
   double sample_step_px = 2.0;  // photo-consistency samples on this pixel grid in each triangle
   double photo_weight = 1.0;    // per sample, on intensities in [0, 1]
   double anchor_weight = 4.0;   // per sparse point, on inverse depth relative to its value
@@ -65,7 +68,8 @@ struct DenseOptions {
   double poisson_density_quantile = 0.05;  // trim vertices with density below this quantile
   double surface_max_distance_m = 0.0;     // > 0: also trim vertices farther from the cloud
 
-  int num_threads = 2;  // 0: all hardware threads
+  int num_threads = 2;           // 0: all hardware threads
+  bool keep_depth_maps = false;  // DenseResult::depth_maps (diagnostics, evaluation)
 
   void Check() const;  // throws InvalidOptions naming the field
 };
@@ -94,12 +98,22 @@ struct DenseTimings {
   double poisson_s = 0.0;  // wall
   double total_s = 0.0;    // wall
   double cpu_s = 0.0;      // process CPU time during the call (all threads)
+  // CPU seconds per stage, summed over the images (thread CPU time: meaningful on a loaded
+  // machine where the wall times are not).
+  double prepare_cpu_s = 0.0;  // undistortion, resizing, pyramids
+  double mesh_cpu_s = 0.0;     // edges + constrained Delaunay
+  double solve_cpu_s = 0.0;    // linear MVS
+  double raster_cpu_s = 0.0;   // depth maps
+  double fusion_cpu_s = 0.0;   // process CPU time of fusion
+  double poisson_cpu_s = 0.0;  // process CPU time of Poisson and trimming
 };
 
 struct DenseResult {
   PointCloud fused_points;             // world frame, normals and colours set
   TriangleMesh surface;                // empty unless options.build_surface
   std::vector<DepthMeshStats> images;  // one per model.images entry, same order
+  // When options.keep_depth_maps: one per model.images entry (empty where not solved).
+  std::vector<DepthMap> depth_maps;
   DenseTimings timings;
   int num_solved_images() const;
 };

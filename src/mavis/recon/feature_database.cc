@@ -12,6 +12,7 @@ namespace mavis::recon {
 
 void SiftOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(max_features, 0);
+  MAVIS_CHECK_OPTION_GE(min_features, 0);
   MAVIS_CHECK_OPTION_GT(contrast_threshold, 0.0);
   MAVIS_CHECK_OPTION_GT(edge_threshold, 0.0);
   MAVIS_CHECK_OPTION_GT(num_octave_layers, 0);
@@ -32,6 +33,13 @@ ImageFeatures DetectSiftFeatures(const cv::Mat& image, const SiftOptions& option
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   sift->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
+  if (static_cast<int>(keypoints.size()) < options.min_features) {
+    sift = cv::SIFT::create(options.max_features, options.num_octave_layers,
+                            0.25 * options.contrast_threshold, options.edge_threshold);
+    keypoints.clear();
+    descriptors.release();
+    sift->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
+  }
   // OpenCV keeps the n best by response but may return ties beyond n; and it can emit the same
   // location twice with different orientations, which is fine for matching (the ratio test
   // handles near-duplicates poorly, so keep only the first of exact duplicates).

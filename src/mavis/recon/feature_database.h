@@ -21,6 +21,9 @@ namespace mavis::recon {
 struct SiftOptions {
   int max_features = 4000;           // strongest by detector response; 0: all
   double contrast_threshold = 0.02;  // OpenCV's is 0.04; lower keeps weak texture (Middlebury)
+  // An image with fewer keypoints is detected again at a quarter of the contrast threshold
+  // (dark, weakly textured objects such as Middlebury's dino give ~200 at 0.02); 0: never.
+  int min_features = 1000;
   double edge_threshold = 10.0;
   int num_octave_layers = 3;
   bool root_sift = true;

@@ -80,6 +80,7 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
   std::vector<std::string> last_failure(n);
   // A failed image is retried only once it sees more of the model than when it failed.
   std::vector<int> visible_at_failure(n, 0);
+  std::vector<char> two_view_tried(n, 0);
   int registered_at_global = mapper.num_registered();
   while (true) {
     int best = -1, best_visible = 0;
@@ -92,17 +93,44 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
         best_visible = visible;
       }
     }
-    if (best < 0 || best_visible < options.min_pnp_inliers) break;
     auto t0 = Clock::now();
-    const PnpResult pnp = mapper.Register(best);
-    report.timings.registration_s += SecondsSince(t0);
-    if (!pnp.success) {
-      ++attempts[best];
-      visible_at_failure[best] = best_visible;
-      last_failure[best] = pnp.message;
-      spdlog::debug("sfm: image {} not registered: {}", best, pnp.message);
-      continue;
+    if (best >= 0 && best_visible >= options.min_pnp_inliers) {
+      const PnpResult pnp = mapper.Register(best);
+      report.timings.registration_s += SecondsSince(t0);
+      if (!pnp.success) {
+        ++attempts[best];
+        visible_at_failure[best] = best_visible;
+        last_failure[best] = pnp.message;
+        spdlog::debug("sfm: image {} not registered: {}", best, pnp.message);
+        continue;
+      }
+    } else {
+      // No image sees enough of the model for PnP: register from the two-view geometry with a
+      // registered neighbour (each image once per model growth), most visible points first.
+      best = -1;
+      if (options.two_view_registration) {
+        std::vector<int> order;
+        for (int i = 0; i < n; ++i) {
+          if (!mapper.registered(i) && !two_view_tried[i]) order.push_back(i);
+        }
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          return mapper.NumVisiblePoints(a) > mapper.NumVisiblePoints(b);
+        });
+        for (const int i : order) {
+          two_view_tried[i] = 1;
+          const PnpResult r = mapper.RegisterFromNeighbor(i, options.min_two_view_scale_points);
+          if (r.success) {
+            spdlog::debug("sfm: image {} registered by {}", i, r.message);
+            best = i;
+            break;
+          }
+          last_failure[i] = r.message;
+        }
+      }
+      report.timings.registration_s += SecondsSince(t0);
+      if (best < 0) break;
     }
+    std::fill(two_view_tried.begin(), two_view_tried.end(), 0);
     t0 = Clock::now();
     mapper.TriangulateImage(best);
     report.timings.triangulation_s += SecondsSince(t0);
@@ -197,6 +225,7 @@ void SfmOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(min_pnp_inliers, 4);
   MAVIS_CHECK_OPTION_GT(pnp_max_error_px, 0.0);
   MAVIS_CHECK_OPTION_GT(max_registration_attempts, 0);
+  MAVIS_CHECK_OPTION_GE(min_two_view_scale_points, 3);
   MAVIS_CHECK_OPTION_GT(max_reprojection_error_px, 0.0);
   MAVIS_CHECK_OPTION_GE(min_triangulation_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(local_ba_num_images, 0);

@@ -4,7 +4,8 @@
 //  1. two-view initialisation on the verified pair with the most triangulated points among the
 //     pairs with enough parallax (geometry/two_view_geometry.h, E or H);
 //  2. next-best-view registration: the unregistered image that sees the most triangulated tracks,
-//     by PnP RANSAC (geometry/pnp.h);
+//     by PnP RANSAC (geometry/pnp.h); when none sees enough of them, from the relative pose to a
+//     registered neighbour with the scale from the few model points the image sees;
 //  3. triangulation of the tracks the new image completes, and continuation of the tracks it
 //     extends (reprojection check);
 //  4. local bundle adjustment (the new image and its most covisible images free, their other
@@ -42,6 +43,11 @@ struct SfmOptions {
   int min_pnp_inliers = 20;
   double pnp_max_error_px = 4.0;
   int max_registration_attempts = 3;  // per image; retried after the model has grown
+  // When no image sees min_pnp_inliers model points: register an image from the relative pose
+  // to its best-matched registered neighbour, the baseline length fixed by the model points it
+  // sees (at least this many must then reproject within pnp_max_error_px).
+  bool two_view_registration = true;
+  int min_two_view_scale_points = 4;
 
   // Triangulation and filtering.
   double max_reprojection_error_px = 4.0;

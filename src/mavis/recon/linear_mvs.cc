@@ -377,6 +377,7 @@ void LinearMvsOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(max_grazing_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_LE(max_grazing_angle_deg, 90.0);
   MAVIS_CHECK_OPTION_GE(min_texture_gradient, 0.0);
+  MAVIS_CHECK_OPTION_GE(fine_iterations, -1);
 }
 
 ImagePyramid MakeImagePyramid(const cv::Mat& grey, int num_levels, double blur_sigma_px) {
@@ -429,7 +430,8 @@ LinearMvsSummary SolveLinearMvs(const ImagePyramid& ref, const Pinhole& ref_came
   }
   for (int level = levels - 1; level >= 0; --level) {
     if (level == 0) {
-      RunLevel(&problem, finest, options.iterations, range, mesh, &summary);
+      const int steps = options.fine_iterations >= 0 ? options.fine_iterations : options.iterations;
+      RunLevel(&problem, finest, steps, range, mesh, &summary);
     } else {
       const LevelSetup setup =
           MakeLevel(ref, ref_camera, neighbors, *mesh, level, options.sample_step_px);

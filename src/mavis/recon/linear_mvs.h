@@ -51,6 +51,7 @@ struct LinearMvsOptions {
   double max_photo_residual = 0.25;
   double max_grazing_angle_deg = 80.0;  // triangles seen more obliquely are not kept
   double min_texture_gradient = 0.004;  // mean |grad I| per pixel below which a triangle is dropped
+  int fine_iterations = -1;             // steps at full resolution; < 0: `iterations`
   void Check() const;
 };
 

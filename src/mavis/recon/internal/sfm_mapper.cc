@@ -8,6 +8,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/geometry/triangulation.h"
+#include "mavis/geometry/two_view_geometry.h"
 
 namespace mavis::recon::internal {
 
@@ -121,6 +122,143 @@ PnpResult SfmMapper::Register(int image) {
       if (track[e].image == image) active_[t][e] = 1;
     }
   }
+  return result;
+}
+
+void SfmMapper::ActivateAgreeingObservations(int image, const std::vector<int>& features) {
+  const std::vector<int>& track_of = tracks_.track_of_feature[image];
+  for (const int f : features) {
+    const int t = track_of[f];
+    const auto& track = tracks_.tracks[t];
+    for (std::size_t e = 0; e < track.size(); ++e) {
+      if (track[e].image == image) active_[t][e] = 1;
+    }
+  }
+}
+
+PnpResult SfmMapper::RegisterFromNeighbor(int image, int min_points) {
+  PnpResult result;
+  // The model points the image sees (features with a triangulated track).
+  std::vector<int> features;
+  const std::vector<int>& track_of = tracks_.track_of_feature[image];
+  for (int f = 0; f < static_cast<int>(track_of.size()); ++f) {
+    if (track_of[f] >= 0 && has_point_[track_of[f]]) features.push_back(f);
+  }
+  if (static_cast<int>(features.size()) < min_points) {
+    result.message =
+        fmt::format("{} model points for the two-view scale < {}", features.size(), min_points);
+    return result;
+  }
+  // Verified pairs with a registered neighbour, most matches first.
+  std::vector<int> pairs;
+  for (int p = 0; p < static_cast<int>(problem_.pairs.size()); ++p) {
+    const ImagePairMatches& pair = problem_.pairs[p];
+    if (!pair.verified) continue;
+    const int other = pair.image1 == image ? pair.image2 : pair.image2 == image ? pair.image1 : -1;
+    if (other >= 0 && registered_[other]) pairs.push_back(p);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [&](int a, int b) {
+    return problem_.pairs[a].inliers.size() > problem_.pairs[b].inliers.size();
+  });
+  if (pairs.size() > 3) pairs.resize(3);
+  result.message = "no registered neighbour with verified matches";
+  std::vector<int> best_inliers;
+  for (const int p : pairs) {
+    const ImagePairMatches& pair = problem_.pairs[p];
+    const bool image_first = pair.image1 == image;
+    const int other = image_first ? pair.image2 : pair.image1;
+    // Camera 1 is the registered neighbour, so T_2_1 = T_image_neighbour.
+    std::vector<Eigen::Vector2d> x_other, x_image;
+    for (const FeatureMatch& m : pair.inliers) {
+      x_other.push_back(x_[other][image_first ? m.feature2 : m.feature1]);
+      x_image.push_back(x_[image][image_first ? m.feature1 : m.feature2]);
+    }
+    TwoViewOptions to;
+    to.focal_px = 0.5 * (focal_[image] + focal_[other]);
+    to.max_error_px = options_.pnp_max_error_px;
+    // The pair passed verification (>= 15 matches): two-view inliers as few as that suffice.
+    to.min_inliers = std::min<int>(15, static_cast<int>(x_image.size()));
+    to.min_parallax_deg = 1.0;
+    to.min_point_parallax_deg = options_.min_triangulation_angle_deg;
+    to.ransac.seed = options_.seed + 7919u * static_cast<std::uint64_t>(p + 1);
+    to.ransac.max_iterations = 2000;
+    if (x_image.size() < 8) continue;
+    const TwoViewResult geometry = EstimateTwoViewGeometry(x_other, x_image, to);
+    if (!geometry.success) {
+      result.message = fmt::format("two-view geometry with image {}: {}", other, geometry.message);
+      continue;
+    }
+    // T_image_world = [R R_o | R t_o + s t]: each point X gives x^ x (R X_o + s t) = 0, linear in
+    // s. Every point proposes its s; the proposal most points agree with wins, refitted on them.
+    const Eigen::Matrix3d R = geometry.T_2_1.rotation().matrix();
+    const Eigen::Vector3d t = geometry.T_2_1.translation();
+    const SE3d& T_other_world = T_cam_world_[other];
+    std::vector<Eigen::Vector3d> a(features.size()), b(features.size());
+    std::vector<double> proposals;
+    for (std::size_t k = 0; k < features.size(); ++k) {
+      const Eigen::Vector2d& x = x_[image][features[k]];
+      const Eigen::Vector3d xh(x.x(), x.y(), 1.0);
+      a[k] = xh.cross(t);
+      b[k] = xh.cross(R * (T_other_world * points_[track_of[features[k]]]));
+      const double aa = a[k].squaredNorm();
+      if (aa > 1e-12) proposals.push_back(-a[k].dot(b[k]) / aa);
+    }
+    const auto pose_for = [&](double scale) {
+      return SE3d(geometry.T_2_1.rotation(), scale * t) * T_other_world;
+    };
+    const auto inliers_for = [&](const SE3d& T) {
+      std::vector<int> in;
+      for (const int f : features) {
+        const Eigen::Vector3d p_cam = T * points_[track_of[f]];
+        if (p_cam.z() <= 1e-9) continue;
+        const SparseCamera& camera = problem_.cameras[problem_.images[image].camera_index];
+        if ((ProjectToPixels(camera, p_cam) - problem_.images[image].uv_px[f]).norm() <
+            options_.pnp_max_error_px) {
+          in.push_back(f);
+        }
+      }
+      return in;
+    };
+    double best_scale = 0.0;
+    std::vector<int> inliers;
+    for (const double s : proposals) {
+      if (s <= 0.0) continue;
+      std::vector<int> in = inliers_for(pose_for(s));
+      if (in.size() > inliers.size()) {
+        inliers = std::move(in);
+        best_scale = s;
+      }
+    }
+    if (static_cast<int>(inliers.size()) < min_points) {
+      result.message = fmt::format("two-view pose with image {}: {} of {} model points agree < {}",
+                                   other, inliers.size(), features.size(), min_points);
+      continue;
+    }
+    // Least-squares scale on the agreeing points.
+    double num = 0.0, den = 0.0;
+    for (std::size_t k = 0; k < features.size(); ++k) {
+      if (!std::binary_search(inliers.begin(), inliers.end(), features[k])) continue;
+      num -= a[k].dot(b[k]);
+      den += a[k].squaredNorm();
+    }
+    if (den > 0.0 && num / den > 0.0) {
+      std::vector<int> refined = inliers_for(pose_for(num / den));
+      if (refined.size() >= inliers.size()) {
+        best_scale = num / den;
+        inliers = std::move(refined);
+      }
+    }
+    if (inliers.size() <= best_inliers.size()) continue;
+    best_inliers = inliers;
+    result.success = true;
+    result.T_cam_world = pose_for(best_scale);
+    result.num_inliers = static_cast<int>(inliers.size());
+    result.message = fmt::format("two-view pose with image {}, scale from {} of {} points", other,
+                                 inliers.size(), features.size());
+  }
+  if (!result.success) return result;
+  SetPose(image, result.T_cam_world, false);
+  ActivateAgreeingObservations(image, best_inliers);
   return result;
 }
 

@@ -34,6 +34,12 @@ class SfmMapper {
   int NumVisiblePoints(int image) const;
   // PnP on the image's triangulated tracks; registers it on success.
   PnpResult Register(int image);
+  // Registration of an image that sees too few triangulated points for PnP (rings with wide
+  // angles between views, where most tracks span two views): the two-view geometry with its
+  // best-matched registered neighbour gives the rotation and the baseline direction, the model
+  // points it sees give the baseline length. Succeeds when at least min_points of them then
+  // reproject within pnp_max_error_px; the result's inliers count those points.
+  PnpResult RegisterFromNeighbor(int image, int min_points);
   // PnP for a registered image with a prior (known-pose mode) whose prior is too far off for its
   // observations to agree with the points: replaces the pose (the prior stays) and activates
   // the inliers. Returns the PnP result.
@@ -58,6 +64,8 @@ class SfmMapper {
 
  private:
   double ErrorPx(int image, int feature, const Eigen::Vector3d& point) const;
+  // Makes the image's observations of triangulated points that agree with its pose active.
+  void ActivateAgreeingObservations(int image, const std::vector<int>& features);
   bool TriangulateTrack(int track);
   double MaxAngleDeg(int track) const;
 
