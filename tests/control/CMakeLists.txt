@@ -3,6 +3,9 @@ mavis_add_test(control_test
        path_pid_test.cc reference_path_test.cc path_follower_test.cc
   DEPS mavis::control)
 target_include_directories(control_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/orbit_controller_test.cc)
+  mavis_add_test(control_orbit_test SRCS orbit_controller_test.cc DEPS mavis::control)
+endif()
 
 # The path follower on the simulated AR.Drone 2 (ground-truth state).
 if(TARGET mavis::sim)
