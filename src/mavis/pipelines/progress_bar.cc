@@ -31,15 +31,14 @@ std::string FormatProgressLine(double done_s, double total_s, double rate, int w
   const double fraction =
       total_s > 0.0 ? std::clamp(done_s / total_s, 0.0, 1.0) : (done_s >= total_s ? 1.0 : 0.0);
   const int filled = std::clamp(static_cast<int>(fraction * width), 0, width);
-  std::string line;
-  if (!label.empty()) line = label + " ";
-  line += "[" + std::string(filled, '#') + std::string(width - filled, '-') + "]";
-  line += fmt::format(" {:3d}%  {:.1f} / {:.1f} s", static_cast<int>(fraction * 100.0), done_s,
-                      total_s);
   const bool known_rate = rate > 0.0 && std::isfinite(rate);
-  line += known_rate ? fmt::format("  {:.2f} sim-s/wall-s", rate) : "  - sim-s/wall-s";
-  line += "  ETA " + (known_rate ? FormatDuration(std::max(0.0, total_s - done_s) / rate) : "-");
-  return line;
+  // One fmt call rather than std::string operator+ chains: GCC 12 at -O3 reports a false
+  // -Wrestrict inside char_traits for the latter.
+  return fmt::format("{}{}[{:#<{}}{:-<{}}] {:3d}%  {:.1f} / {:.1f} s  {}  ETA {}", label,
+                     label.empty() ? "" : " ", "", filled, "", width - filled,
+                     static_cast<int>(fraction * 100.0), done_s, total_s,
+                     known_rate ? fmt::format("{:.2f} sim-s/wall-s", rate) : "- sim-s/wall-s",
+                     known_rate ? FormatDuration(std::max(0.0, total_s - done_s) / rate) : "-");
 }
 
 ProgressBar::ProgressBar(const ProgressBarOptions& options)
