@@ -12,6 +12,8 @@
 // OpenCV runs on one thread; the per-stage table is printed after each run. Pin with
 // `taskset -c 0` (single thread) or `taskset -c 0,1` (tracking + mapping).
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -79,6 +81,14 @@ const Sequence& Rendered() {
   return sequence;
 }
 
+// CPU time of the calling thread: on a shared machine the wall clock of a stage also counts the
+// time other processes held the core, its CPU time does not.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -92,6 +102,7 @@ const std::vector<std::pair<std::string, StageFn>>& Stages() {
       {"klt", [](const slam::StageTimings& t) { return t.klt_ms; }},
       {"pose", [](const slam::StageTimings& t) { return t.pose_ms; }},
       {"keyframe", [](const slam::StageTimings& t) { return t.keyframe_ms; }},
+      {"refind", [](const slam::StageTimings& t) { return t.refind_ms; }},
       {"initialise", [](const slam::StageTimings& t) { return t.initialise_ms; }},
       {"relocalise", [](const slam::StageTimings& t) { return t.relocalise_ms; }},
       {"total", [](const slam::StageTimings& t) { return t.total_ms; }},
@@ -131,10 +142,12 @@ void BM_SlamTracking(benchmark::State& state) {
   const int threads = cv::getNumThreads();
   cv::setNumThreads(1);
   std::vector<slam::FrameResult> results;
+  std::vector<double> cpu_ms;
   double flush_ms = 0.0;
   std::size_t keyframes = 0;
   for (auto _ : state) {
     results.clear();
+    cpu_ms.clear();
     slam::SlamOptions options;
     options.mapping_thread = true;
     slam::SlamSystem system(seq.camera, options);
@@ -143,7 +156,9 @@ void BM_SlamTracking(benchmark::State& state) {
     for (const ImageFrame& f : seq.frames) {
       std::this_thread::sleep_until(start +
                                     std::chrono::nanoseconds(f.t_ns - seq.frames.front().t_ns));
+      const double cpu0 = ThreadCpuMs();
       results.push_back(system.ProcessFrame(f.t_ns, f.image));
+      cpu_ms.push_back(ThreadCpuMs() - cpu0);
     }
     const Clock::time_point flush = Clock::now();
     system.Flush();
@@ -152,6 +167,16 @@ void BM_SlamTracking(benchmark::State& state) {
   }
   cv::setNumThreads(threads);
   Breakdown("tracking thread at 20 Hz, mapping thread alongside", results, state);
+  std::vector<double> tracked_cpu_ms;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    if (results[i].state == slam::TrackingState::kTracking) tracked_cpu_ms.push_back(cpu_ms[i]);
+  }
+  state.counters["cpu_median_ms"] = Quantile(tracked_cpu_ms, 0.5);
+  state.counters["cpu_p90_ms"] = Quantile(tracked_cpu_ms, 0.9);
+  fmt::print(
+      "  tracking thread CPU time per tracked frame: median {:.2f} ms, p90 {:.2f} ms, max "
+      "{:.2f} ms (target: median <= 8 ms)\n",
+      Quantile(tracked_cpu_ms, 0.5), Quantile(tracked_cpu_ms, 0.9), Quantile(tracked_cpu_ms, 1.0));
   state.counters["flush_ms"] = flush_ms;
   state.counters["keyframes_per_s"] = static_cast<double>(keyframes) / kSequenceS;
   fmt::print("  mapping backlog at the end: {:.1f} ms; {} keyframes in {:.0f} s\n", flush_ms,

@@ -8,7 +8,8 @@
 #   3. a second flight (6 s hovering, shaken, 0.3 m beside and 15 deg off where the first was at
 #      10 s) relocalised into the saved map: success, time, and its error through the first
 #      flight's alignment.
-# Writes OUT/sweep.csv and prints a Markdown table. Needs the mavis binary and python3 (numpy).
+# Writes OUT/sweep.csv and prints a Markdown table. Needs the mavis binary and a python3 with
+# numpy ($PYTHON, default python3).
 #
 #   scripts/slam_sweep.sh [--mavis build/bin/mavis] [--out /tmp/slam_sweep] [--levels "low"]
 #                         [--seeds "1 2"] [--duration-s 60]
@@ -32,10 +33,11 @@ while [[ $# -gt 0 ]]; do
 done
 [[ -x "${mavis}" ]] || { echo "no mavis binary at ${mavis} (--mavis PATH)" >&2; exit 2; }
 mkdir -p "${out}"
+python="${PYTHON:-python3}"
 
 # The second flight: a hover scenario written from the first flight's ground truth.
 revisit_yaml() {  # groundtruth.tum scenario.yaml out.yaml
-  python3 - "$1" "$2" "$3" <<'EOF'
+  "${python}" - "$1" "$2" "$3" <<'EOF'
 import math, sys, numpy as np
 gt = np.loadtxt(sys.argv[1], comments="#")
 row = gt[np.searchsorted(gt[:, 0], gt[0, 0] + 10.0)]
@@ -79,7 +81,7 @@ for level in ${levels}; do
   done
 done
 
-python3 - "${out}" ${levels// / } -- ${seeds} <<'EOF'
+"${python}" - "${out}" ${levels// / } -- ${seeds} <<'EOF'
 import json, math, sys, numpy as np
 out = sys.argv[1]
 split = sys.argv.index("--")

@@ -6,13 +6,15 @@
 //  - with 1 s of black frames injected at 8 s: relocalised within 1 s of the images returning;
 //  - its map saved and a second flight (hovering, shaken, near where the first flight was at
 //    4 s, in another direction) relocalised into the loaded map, its poses agreeing with the
-//    truth through the first flight's alignment;
+//    truth through the first flight's alignment; and ten short second flights at other places,
+//    offsets, headings and image noise, at least nine of which must do the same;
 //  - twice in single-thread mode: identical trajectories.
 // The full 60 s x 3 levels x 5 seeds sweep is scripts/slam_sweep.sh (numbers in docs/slam.md).
 
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -156,68 +158,158 @@ TEST_F(SlamE2e, BlackoutRelocalisesWithinOneSecond) {
   EXPECT_LE(m.frames.ate_percent, 1.0);
 }
 
-// Target of issue 5 not met yet: the second flight relocalises into the loaded map but its poses
-// disagree with the map (1.15 m RMS through flight 1's alignment). Enabled again with the fix.
-TEST_F(SlamE2e, DISABLED_SecondFlightRelocalisesIntoTheSavedMap) {
+// One second flight: hovering (shaken) near where the first flight was at `at_s`, offset and
+// turned, with its own image noise, relocalised into the first flight's saved map.
+struct RevisitTrial {
+  double at_s = 4.0;
+  Eigen::Vector3d offset_world = Eigen::Vector3d(0.0, 0.3, 0.1);
+  double yaw_offset_deg = 15.0;
+  double duration_s = 6.0;
+  std::uint64_t noise_seed = 2;
+};
+
+struct RevisitOutcome {
+  bool relocalised = false;
+  double first_reloc_s = -1.0;
+  int num_pose_frames = 0;
+  int num_frames = 0;
+  double ate_in_first_map_m = -1.0;  // through the first flight's Sim(3) alignment
+  std::string why;
+};
+
+class SlamE2eReuse : public SlamE2e {
+ protected:
+  // The first flight once per process, its map saved.
+  static const SlamRunResult& FirstFlight(const fs::path& map) {
+    static std::optional<SlamRunResult> first;
+    if (!first) {
+      SlamRunOptions options = SingleThread();
+      options.save_map = map;
+      first = RunSlamOnDataset(dataset_, options);
+    }
+    return *first;
+  }
+
+  static RevisitOutcome Revisit(const SlamRunResult& a, const fs::path& map,
+                                const RevisitTrial& trial) {
+    RevisitOutcome out;
+    const StampedPose* at = nullptr;
+    for (const StampedPose& p : a.ground_truth) {
+      if (p.t_ns - a.start_ns >= FromSeconds(trial.at_s)) {
+        at = &p;
+        break;
+      }
+    }
+    if (at == nullptr) {
+      out.why = "no ground truth at the revisit time";
+      return out;
+    }
+    const SE3d T_world_body =
+        at->T_world_x *
+        scenario_.world.vehicles[0].sensors.cameras[0].calibration().T_body_cam.inverse();
+    const Eigen::Matrix3d R = T_world_body.rotation().matrix();
+    sim::HoverOptions hover;
+    hover.position_world = T_world_body.translation() + trial.offset_world;
+    hover.yaw_rad = std::atan2(R(1, 0), R(0, 0)) + trial.yaw_offset_deg * std::numbers::pi / 180.0;
+    hover.duration_s = trial.duration_s;
+    hover.excitation = {.amplitude_m = 0.15, .yaw_amplitude_rad = 0.1, .frequency_hz = 0.4};
+    sim::Scenario second = scenario_;
+    second.name = "room_slam_revisit";
+    second.duration_ns = FromSeconds(trial.duration_s);
+    second.seed = trial.noise_seed;
+    second.world.vehicles[0].reference = std::make_shared<sim::HoverTrajectory>(hover);
+    std::string why;
+    const std::optional<fs::path> b_dir = Export(
+        second,
+        fmt::format("{} {} {} {} {} {} {}", FileText("scenarios/room_slam_medium.yaml"),
+                    hover.position_world.x(), hover.position_world.y(), hover.position_world.z(),
+                    hover.yaw_rad, hover.duration_s, trial.noise_seed),
+        &why);
+    if (!b_dir) {
+      out.why = why;
+      return out;
+    }
+    SlamRunOptions reuse = SingleThread();
+    reuse.load_map = map;
+    const SlamRunResult b = RunSlamOnDataset(*b_dir, reuse);
+    out.num_frames = b.metrics.num_frames;
+    out.num_pose_frames = b.metrics.num_pose_frames;
+    for (const slam::FrameResult& f : b.frames) {
+      if (f.state == slam::TrackingState::kRelocalised) {
+        out.relocalised = true;
+        out.first_reloc_s = ToSeconds(f.t_ns - b.start_ns);
+        break;
+      }
+    }
+    if (!out.relocalised) {
+      out.why = b.metrics.last_reason;
+      return out;
+    }
+    const SlamTrajectoryErrors in_a =
+        ComputeSlamErrors(b.ground_truth, b.frame_trajectory, 20, a.metrics.frames.S_world_map);
+    if (!in_a.ok) {
+      out.why = in_a.reason;
+      return out;
+    }
+    out.ate_in_first_map_m = in_a.ate_rmse_m;
+    return out;
+  }
+
+  // The target: relocalised within 2 s, and the first flight's alignment carries the second
+  // flight's poses onto the truth within 0.10 m RMS (the map's scale and frame were kept).
+  static bool Succeeded(const RevisitOutcome& o) {
+    return o.relocalised && o.first_reloc_s <= 2.0 && o.ate_in_first_map_m >= 0.0 &&
+           o.ate_in_first_map_m <= 0.10;
+  }
+};
+
+TEST_F(SlamE2eReuse, SecondFlightRelocalisesIntoTheSavedMap) {
   const fs::path map = testing::TestTempDir() / "room.map";
-  SlamRunOptions first = SingleThread();
-  first.save_map = map;
-  const SlamRunResult a = RunSlamOnDataset(dataset_, first);
+  const SlamRunResult& a = FirstFlight(map);
   ASSERT_TRUE(a.metrics.frames.ok) << a.metrics.frames.reason;
   ASSERT_TRUE(fs::exists(map));
+  // Hovering 0.3 m beside where the first flight was at 4 s, turned 15 deg, shaken.
+  const RevisitOutcome o = Revisit(a, map, {});
+  std::cout << fmt::format(
+      "second flight: relocalised {} at {:.2f} s, {} of {} frames with a pose, through the "
+      "first flight's alignment ATE {:.3f} m {}\n",
+      o.relocalised, o.first_reloc_s, o.num_pose_frames, o.num_frames, o.ate_in_first_map_m, o.why);
+  ASSERT_TRUE(o.relocalised) << o.why;
+  EXPECT_LE(o.first_reloc_s, 2.0);
+  EXPECT_GE(o.num_pose_frames, o.num_frames * 8 / 10);
+  ASSERT_GE(o.ate_in_first_map_m, 0.0) << o.why;
+  EXPECT_LE(o.ate_in_first_map_m, 0.10);
+}
 
-  // The second flight: hovering 0.3 m beside where the first was at 4 s, turned 15 deg, shaken.
-  const StampedPose* at4 = nullptr;
-  for (const StampedPose& p : a.ground_truth) {
-    if (p.t_ns - a.start_ns >= FromSeconds(4.0)) {
-      at4 = &p;
-      break;
-    }
+// The issue's rate: relocalisation into a saved map from a second flight in >= 90 % of trials.
+// Ten short second flights at other places of the first flight (2 s to 14 s), other offsets,
+// headings and image noise.
+TEST_F(SlamE2eReuse, SecondFlightsRelocaliseInNinetyPercentOfTrials) {
+  const fs::path map = testing::TestTempDir() / "room_trials.map";
+  const SlamRunResult& a = FirstFlight(map);
+  ASSERT_TRUE(a.metrics.frames.ok) << a.metrics.frames.reason;
+  constexpr int kTrials = 10;
+  int succeeded = 0;
+  for (int k = 0; k < kTrials; ++k) {
+    RevisitTrial trial;
+    trial.at_s = 2.0 + 12.0 * k / (kTrials - 1);
+    const double side = (k % 2 == 0 ? 1.0 : -1.0);
+    trial.offset_world = Eigen::Vector3d(0.1 * side, 0.3 * side, 0.1 * (k % 3 - 1));
+    trial.yaw_offset_deg = side * (5.0 + 2.0 * k);
+    trial.duration_s = 2.5;
+    trial.noise_seed = 10 + static_cast<std::uint64_t>(k);
+    const RevisitOutcome o = Revisit(a, map, trial);
+    const bool ok = Succeeded(o);
+    succeeded += ok ? 1 : 0;
+    std::cout << fmt::format(
+        "trial {} (first flight at {:.1f} s, yaw {:+.0f} deg): {} relocalised at {:.2f} s, "
+        "ATE through the first flight's alignment {:.3f} m {}\n",
+        k, trial.at_s, trial.yaw_offset_deg, ok ? "ok" : "FAILED", o.first_reloc_s,
+        o.ate_in_first_map_m, o.why);
   }
-  ASSERT_NE(at4, nullptr);
-  const SE3d T_world_body =
-      at4->T_world_x *
-      scenario_.world.vehicles[0].sensors.cameras[0].calibration().T_body_cam.inverse();
-  const Eigen::Matrix3d R = T_world_body.rotation().matrix();
-  sim::HoverOptions hover;
-  hover.position_world = T_world_body.translation() + Eigen::Vector3d(0.0, 0.3, 0.1);
-  hover.yaw_rad = std::atan2(R(1, 0), R(0, 0)) + 15.0 * std::numbers::pi / 180.0;
-  hover.duration_s = 6.0;
-  hover.excitation = {.amplitude_m = 0.15, .yaw_amplitude_rad = 0.1, .frequency_hz = 0.4};
-  sim::Scenario second = scenario_;
-  second.name = "room_slam_revisit";
-  second.duration_ns = FromSeconds(6.0);
-  second.seed = 2;  // other image noise
-  second.world.vehicles[0].reference = std::make_shared<sim::HoverTrajectory>(hover);
-  std::string why;
-  const std::optional<fs::path> b_dir =
-      Export(second,
-             fmt::format("{} {} {} {} {} {}", FileText("scenarios/room_slam_medium.yaml"),
-                         hover.position_world.x(), hover.position_world.y(),
-                         hover.position_world.z(), hover.yaw_rad, hover.duration_s),
-             &why);
-  ASSERT_TRUE(b_dir) << why;
-
-  SlamRunOptions reuse = SingleThread();
-  reuse.load_map = map;
-  const SlamRunResult b = RunSlamOnDataset(*b_dir, reuse);
-  Print(b);
-  ASSERT_GE(b.metrics.num_relocalisations, 1) << b.metrics.last_reason;
-  double first_reloc_s = -1.0;
-  for (const slam::FrameResult& f : b.frames) {
-    if (f.state == slam::TrackingState::kRelocalised) {
-      first_reloc_s = ToSeconds(f.t_ns - b.start_ns);
-      break;
-    }
-  }
-  EXPECT_LE(first_reloc_s, 2.0);
-  // In the first flight's map: its alignment must carry the second flight onto the truth.
-  const SlamTrajectoryErrors in_a =
-      ComputeSlamErrors(b.ground_truth, b.frame_trajectory, 20, a.metrics.frames.S_world_map);
-  ASSERT_TRUE(in_a.ok) << in_a.reason;
-  std::cout << fmt::format("second flight through the first flight's alignment: ATE {:.3f} m\n",
-                           in_a.ate_rmse_m);
-  EXPECT_LE(in_a.ate_rmse_m, 0.10);
+  std::cout << fmt::format("{} of {} second flights relocalised into the saved map\n", succeeded,
+                           kTrials);
+  EXPECT_GE(succeeded, 9);
 }
 
 TEST_F(SlamE2e, SingleThreadRunsAreIdentical) {

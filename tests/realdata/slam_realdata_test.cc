@@ -19,9 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Target of issue 5 not met yet: initialisation waits until frame 69 on the forward-driving car
-// and the last 14 frames (second turn) are lost. Enabled again with the fix.
-TEST(SlamRealData, DISABLED_Kitti07ClipTrackedStartToEndWithinOneAndAHalfPercent) {
+// Forward driving: the initialisation must not wait for sideways parallax (it starts within the
+// first second, frame 9 with the code of this commit), and the two turns must not lose the map.
+TEST(SlamRealData, Kitti07ClipTrackedStartToEndWithinOneAndAHalfPercent) {
   const fs::path dir = testing::SharedDataDir() / "kitti_odometry_07_clip";
   if (!fs::exists(dir)) GTEST_SKIP() << "no KITTI clip at " << dir;
   SlamRunOptions options;
@@ -33,6 +33,7 @@ TEST(SlamRealData, DISABLED_Kitti07ClipTrackedStartToEndWithinOneAndAHalfPercent
   ASSERT_TRUE(m.has_ground_truth);
   EXPECT_NEAR(m.path_length_m, 90.6, 0.5);
   ASSERT_TRUE(m.initialised) << m.last_reason;
+  EXPECT_LE(m.init_after_motion_s, 2.0);
   EXPECT_TRUE(m.tracked_to_end) << r.frames.back().reason;
   EXPECT_EQ(m.num_lost_frames, 0);
   ASSERT_TRUE(m.frames.ok) << m.frames.reason;

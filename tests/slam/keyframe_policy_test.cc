@@ -62,5 +62,19 @@ TEST(KeyframePolicy, StarvingMapGetsAnEarlyKeyframe) {
   EXPECT_FALSE(DecideKeyframe(q, SlamOptions{}).insert);
 }
 
+TEST(KeyframePolicy, TrackingAboutToFailGetsAKeyframeWhateverTheBaseline) {
+  KeyframeQuery q = Moving();
+  q.active_centers_map.push_back(Eigen::Vector3d(0.95, 0.0, 0.0));  // almost no baseline
+  q.frames_since_keyframe = 2;
+  q.num_mapped = 39;
+  q.num_old_mapped = 39;
+  q.num_new_mapped = 0;
+  const KeyframeDecision d = DecideKeyframe(q, SlamOptions{});
+  EXPECT_TRUE(d.insert);
+  EXPECT_NE(d.why.find("about to fail"), std::string::npos) << d.why;
+  q.frames_since_keyframe = 1;  // never two keyframes in a row
+  EXPECT_FALSE(DecideKeyframe(q, SlamOptions{}).insert);
+}
+
 }  // namespace
 }  // namespace mavis::slam::internal

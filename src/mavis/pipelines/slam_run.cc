@@ -102,8 +102,8 @@ void ComputeMetrics(const SlamRunOptions& options, double rate_hz, SlamRunResult
     for (const auto& [name, ms] :
          {std::pair{"undistort", s.undistort_ms}, std::pair{"klt", s.klt_ms},
           std::pair{"pose", s.pose_ms}, std::pair{"keyframe", s.keyframe_ms},
-          std::pair{"initialise", s.initialise_ms}, std::pair{"relocalise", s.relocalise_ms},
-          std::pair{"total", s.total_ms}}) {
+          std::pair{"refind", s.refind_ms}, std::pair{"initialise", s.initialise_ms},
+          std::pair{"relocalise", s.relocalise_ms}, std::pair{"total", s.total_ms}}) {
       if (ms > 0.0) stage_ms[name].push_back(ms);
     }
   }

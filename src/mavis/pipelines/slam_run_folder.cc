@@ -63,12 +63,12 @@ std::string FormatHealthCsv(const SlamRunResult& r) {
 std::string FormatTimingsCsv(const SlamRunResult& r) {
   std::string out =
       "# t [s],undistort [ms],klt [ms],pose [ms],keyframe [ms],initialise [ms],relocalise [ms],"
-      "total [ms]\n";
+      "total [ms],refind [ms]\n";
   for (const slam::FrameResult& f : r.frames) {
     const slam::StageTimings& s = f.timings;
-    out += fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
+    out += fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n",
                        ToSeconds(f.t_ns - r.start_ns), s.undistort_ms, s.klt_ms, s.pose_ms,
-                       s.keyframe_ms, s.initialise_ms, s.relocalise_ms, s.total_ms);
+                       s.keyframe_ms, s.initialise_ms, s.relocalise_ms, s.total_ms, s.refind_ms);
   }
   return out;
 }

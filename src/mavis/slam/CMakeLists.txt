@@ -5,6 +5,6 @@ find_package(Threads REQUIRED)
 mavis_add_library(slam
   SRCS slam_options.cc map.cc map_io.cc slam_system.cc internal/track_set.cc
        internal/image_descriptors.cc internal/initializer.cc internal/keyframe_policy.cc
-       internal/local_mapper.cc internal/relocalizer.cc
+       internal/local_mapper.cc internal/point_refinder.cc internal/relocalizer.cc
   DEPS mavis::base mavis::geometry mavis::cameras mavis::features opencv_core opencv_imgproc
        opencv_features2d opencv_video Threads::Threads)

@@ -7,6 +7,11 @@ void SlamOptions::Check() const {
   tracker.Check();
   MAVIS_CHECK_OPTION_GE(detect_interval, 1);
   MAVIS_CHECK_OPTION_GT(init_min_parallax_deg, 0.0);
+  MAVIS_CHECK_OPTION_GT(init_min_median_parallax_deg, 0.0);
+  MAVIS_CHECK_OPTION_LE(init_min_median_parallax_deg, init_min_parallax_deg);
+  MAVIS_CHECK_OPTION_GE(init_min_wide_points, 8);
+  MAVIS_CHECK_OPTION_GE(init_reference_interval, 1);
+  MAVIS_CHECK_OPTION_GE(init_max_references, 1);
   MAVIS_CHECK_OPTION_GE(init_min_inliers, 8);
   MAVIS_CHECK_OPTION_GT(init_max_error_px, 0.0);
   MAVIS_CHECK_OPTION_GE(init_max_behind_ratio, 0.0);
@@ -35,8 +40,16 @@ void SlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(triangulation_min_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GT(triangulation_max_error_px, 0.0);
   MAVIS_CHECK_OPTION_GT(triangulation_sigma_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(keyframe_critical_mapped_tracks, 0);
+  MAVIS_CHECK_OPTION_GE(keyframe_critical_min_frames, 1);
+  MAVIS_CHECK_OPTION_GE(refind_below_mapped_tracks, 0);
+  MAVIS_CHECK_OPTION_GE(refind_keyframes, 1);
+  MAVIS_CHECK_OPTION_GT(refind_radius_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(refind_max_hamming, 0);
   MAVIS_CHECK_OPTION_GE(local_ba_free_keyframes, 1);
   MAVIS_CHECK_OPTION_GE(local_ba_fixed_keyframes, 1);
+  MAVIS_CHECK_OPTION_GE(local_ba_covisible_fixed_keyframes, 0);
+  MAVIS_CHECK_OPTION_GE(local_ba_min_shared_points, 1);
   MAVIS_CHECK_OPTION_GE(local_ba_iterations, 1);
   MAVIS_CHECK_OPTION_GT(ba_huber_px, 0.0);
   MAVIS_CHECK_OPTION_GT(redundant_keyframe_ratio, 0.0);

@@ -35,6 +35,19 @@ struct SlamOptions {
 
   // Initialisation (two keyframes)
   double init_min_parallax_deg = 2.0;
+  // Beyond the thesis, for forward motion (a car, a drone flying ahead), where points near the
+  // focus of expansion have no parallax however far the camera goes: a pair whose median
+  // parallax is only init_min_median_parallax_deg is accepted when at least
+  // init_min_wide_points of its points are triangulated with init_min_parallax_deg or more.
+  // A still or rotating camera has neither, so it still waits.
+  double init_min_median_parallax_deg = 1.0;
+  int init_min_wide_points = 50;
+  // Candidate first keyframes: a new one every init_reference_interval frames, at most
+  // init_max_references kept (the oldest stays while it shares enough tracks, the newer ones make
+  // room); every frame is tried against the oldest first (the longest baseline), then the newer
+  // ones.
+  int init_reference_interval = 5;
+  int init_max_references = 4;
   int init_min_inliers = 80;
   double init_max_error_px = 2.0;
   double init_max_behind_ratio = 0.2;
@@ -62,17 +75,40 @@ struct SlamOptions {
   // Beyond the thesis: a keyframe is also made (after keyframe_min_frames / 2 frames) when
   // fewer mapped tracks than this remain, so that new points arrive before tracking fails.
   int keyframe_min_mapped_tracks = 80;
+  // And after keyframe_critical_min_frames frames, whatever the baseline, when fewer than this
+  // remain (twice min_pose_inliers: tracking is about to fail, as in a turn).
+  int keyframe_critical_mapped_tracks = 40;
+  int keyframe_critical_min_frames = 2;
 
   // Mapping
-  double triangulation_min_angle_deg = 3.0;  // thesis MIN_TRI_ANGLE 5; see docs for the tuning
+  double triangulation_min_angle_deg = 1.5;  // thesis MIN_TRI_ANGLE 5; see docs for the tuning
   double triangulation_max_error_px = 4.0;   // thesis 6 px at 320x240-class video
   double triangulation_sigma_px = 1.414;     // DETECT_ERR_VAR = 2 px^2
   int local_ba_free_keyframes = 5;
   int local_ba_fixed_keyframes = 2;
+  // Beyond the thesis: keyframes outside the window that share at least local_ba_min_shared_points
+  // points with its free keyframes are held fixed in it too (the most shared first), so that
+  // the window stays tied to the map it was tracked against (after relocalisation, a loaded map).
+  int local_ba_covisible_fixed_keyframes = 8;
+  int local_ba_min_shared_points = 10;
   int local_ba_iterations = 30;
   double ba_huber_px = 2.0;
   double redundant_keyframe_ratio = 0.9;  // keyframes whose points 90 % others see are culled
   bool mapping_thread = true;             // false: deterministic single-thread mode
+
+  // Re-finding dropped points (beyond the thesis, whose points are never found again once their
+  // track is lost): on the frames that detect new corners while fewer than
+  // refind_below_mapped_tracks tracks are mapped, the good points of the newest refind_keyframes
+  // keyframes that no track carries are matched by projection (within refind_radius_px, ORB
+  // Hamming distance <= refind_max_hamming, reloc_match_ratio) and get a track again. The
+  // default runs it on every such frame: at 150, second flights into a saved map kept only 7 of
+  // 10 trials within 0.10 m (9 of 10 always on); lower it to save the ORB detection when the
+  // map is well covered.
+  bool refind_points = true;
+  int refind_below_mapped_tracks = 1000;
+  int refind_keyframes = 10;
+  double refind_radius_px = 10.0;
+  int refind_max_hamming = 50;
 
   // Relocalisation
   int thumbnail_width_px = 100;

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -19,6 +20,7 @@
 #include "mavis/slam/internal/initializer.h"
 #include "mavis/slam/internal/keyframe_policy.h"
 #include "mavis/slam/internal/local_mapper.h"
+#include "mavis/slam/internal/point_refinder.h"
 #include "mavis/slam/internal/relocalizer.h"
 #include "mavis/slam/internal/track_set.h"
 #include "mavis/slam/map.h"
@@ -71,7 +73,8 @@ struct SlamSystem::Impl {
         tracks(opts.tracker, camera.get()),
         initializer(opts, focal_px),
         mapper(opts, focal_px),
-        relocalizer(opts, camera.get(), focal_px) {
+        relocalizer(opts, camera.get(), focal_px),
+        refinder(opts, camera.get()) {
     if (options.mapping_thread) worker = std::thread([this] { MappingLoop(); });
   }
 
@@ -91,6 +94,7 @@ struct SlamSystem::Impl {
                        FrameResult* result);
   void Track(Timestamp t_ns, const cv::Mat& image, FrameResult* result);
   void Relocalise(Timestamp t_ns, const cv::Mat& image, FrameResult* result);
+  int RefindPoints(const cv::Mat& image, const SE3d& T_cam_map);
   void DeclareLost(const std::string& reason, FrameResult* result);
   KeyframeId InsertKeyframe(Timestamp t_ns, const cv::Mat& image, const SE3d& T_map_cam);
   void HandOver(KeyframeId id, FrameResult* result);
@@ -109,6 +113,7 @@ struct SlamSystem::Impl {
   internal::Initializer initializer;
   internal::LocalMapper mapper;
   internal::Relocalizer relocalizer;
+  internal::PointRefinder refinder;
   MetricMotionFn metric;
 
   // Tracking state (the caller's thread only).
@@ -217,7 +222,7 @@ void SlamSystem::Impl::Initialise(Timestamp t_ns, const cv::Mat& image, FrameRes
   tracks.Advance(image, {});
   const int lost_cells =
       options.tracker.detector.max_features - static_cast<int>(tracks.tracks().size());
-  if (++frames_since_detect >= options.detect_interval || !initializer.reference() ||
+  if (++frames_since_detect >= options.detect_interval || !initializer.has_reference() ||
       lost_cells > options.tracker.detector.max_features / 3) {
     tracks.Detect(image);
     frames_since_detect = 0;
@@ -445,22 +450,31 @@ void SlamSystem::Impl::Track(Timestamp t_ns, const cv::Mat& image, FrameResult* 
     }
     tracks.RemoveIf(remove);
   }
-  int num_mapped_before = 0;
-  for (const internal::Track& t : live) num_mapped_before += t.point_id ? 1 : 0;
-
   const SE3d T_pred = PredictPose(t_ns);
   const SO3d R_delta = T_pred.rotation() * T_cam_map_prev.rotation().inverse();
   std::vector<Eigen::Vector2d> predicted(live.size());
+  // Mapped tracks that the predicted pose moves out of the image are not tracking failures:
+  // in a turn most of the view leaves, and counting those would declare the frame lost.
+  std::unordered_set<features::TrackId> leaving;
+  const double margin_px = options.tracker.detector.border_px + options.tracker.klt.border_px;
+  int num_mapped_before = 0;
   for (size_t i = 0; i < live.size(); ++i) {
     Eigen::Vector3d p_cam;
-    if (live[i].point_id != kInvalidMapPointId) {
+    const bool mapped = live[i].point_id != kInvalidMapPointId;
+    if (mapped) {
       p_cam = T_pred * positions[live[i].point_id];
     } else {
       p_cam = R_delta * Eigen::Vector3d(live[i].xn.x(), live[i].xn.y(), 1.0);
     }
-    if (!camera->Project(p_cam, &predicted[i]) || !camera->InImage(predicted[i])) {
-      predicted[i] = live[i].uv_px;
+    const bool projects = camera->Project(p_cam, &predicted[i]);
+    if (mapped) {
+      if (projects && camera->InImage(predicted[i], margin_px)) {
+        ++num_mapped_before;
+      } else {
+        leaving.insert(live[i].id);
+      }
     }
+    if (!projects || !camera->InImage(predicted[i])) predicted[i] = live[i].uv_px;
   }
   tracks.Advance(image, predicted);
   result->timings.klt_ms = MsSince(start);
@@ -477,14 +491,18 @@ void SlamSystem::Impl::Track(Timestamp t_ns, const cv::Mat& image, FrameResult* 
     obs_track.push_back(i);
   }
   const int num_mapped = static_cast<int>(obs.size());
+  int num_expected_survivors = 0;
+  for (const internal::Track& t : live) {
+    num_expected_survivors += t.point_id != kInvalidMapPointId && !leaving.count(t.id) ? 1 : 0;
+  }
   result->health.num_mapped_tracks = num_mapped;
   result->health.track_ratio =
-      num_mapped_before > 0 ? static_cast<double>(num_mapped) / num_mapped_before : 0.0;
+      num_mapped_before > 0 ? static_cast<double>(num_expected_survivors) / num_mapped_before : 0.0;
   if (result->health.track_ratio < options.min_track_ratio) {
     result->timings.pose_ms = MsSince(start);
-    DeclareLost(fmt::format("only {} of {} mapped tracks survived ({:.0f} % < {:.0f} %)",
-                            num_mapped, num_mapped_before, 100.0 * result->health.track_ratio,
-                            100.0 * options.min_track_ratio),
+    DeclareLost(fmt::format("only {} of {} mapped tracks in view survived ({:.0f} % < {:.0f} %)",
+                            num_expected_survivors, num_mapped_before,
+                            100.0 * result->health.track_ratio, 100.0 * options.min_track_ratio),
                 result);
     return;
   }
@@ -555,6 +573,14 @@ void SlamSystem::Impl::Track(Timestamp t_ns, const cv::Mat& image, FrameResult* 
   }
   const bool starving = mapped_now < options.keyframe_min_mapped_tracks;
   if (++frames_since_detect >= options.detect_interval || starving) {
+    // Dropped points first, so that they take their cells before new corners do.
+    if (options.refind_points && mapped_now < options.refind_below_mapped_tracks) {
+      const auto refind_start = Clock::now();
+      const int refound = RefindPoints(image, pose.T_cam_world);
+      mapped_now += refound;
+      old_mapped += refound;  // points of earlier keyframes
+      result->timings.refind_ms = MsSince(refind_start);
+    }
     tracks.Detect(image);
     frames_since_detect = 0;
   }
@@ -589,6 +615,26 @@ void SlamSystem::Impl::Track(Timestamp t_ns, const cv::Mat& image, FrameResult* 
   }
   result->timings.keyframe_ms = MsSince(start);
   prev_num_mapped = mapped_now;
+}
+
+int SlamSystem::Impl::RefindPoints(const cv::Mat& image, const SE3d& T_cam_map) {
+  std::unordered_set<MapPointId> tracked;
+  std::vector<Eigen::Vector2d> occupied;  // mapped tracks; an unmapped one yields to a point
+  for (const internal::Track& t : tracks.tracks()) {
+    if (t.point_id == kInvalidMapPointId) continue;
+    tracked.insert(t.point_id);
+    occupied.push_back(t.uv_px);
+  }
+  internal::RefindCandidates candidates;
+  {
+    std::lock_guard<std::mutex> lock(map_mutex);
+    candidates = refinder.Collect(map, tracked);
+  }
+  int seeded = 0;
+  for (const internal::RefoundPoint& f : refinder.Match(candidates, T_cam_map, image, occupied)) {
+    seeded += tracks.Seed(f.uv_px, f.point_id) ? 1 : 0;
+  }
+  return seeded;
 }
 
 void SlamSystem::Impl::HandOver(KeyframeId id, FrameResult* result) {
@@ -752,11 +798,18 @@ void SlamSystem::LoadMap(std::istream& in) {
   }
   if (loaded.keyframes.empty()) throw InputError("slam map", 0, "the map has no keyframes");
   impl_->Flush();
+  features::TrackId max_track_id = 0;
+  for (const auto& [id, kf] : loaded.keyframes) {
+    for (const KeyframeObservation& obs : kf.observations) {
+      max_track_id = std::max(max_track_id, obs.track_id);
+    }
+  }
   {
     std::lock_guard<std::mutex> lock(impl_->map_mutex);
     impl_->map = std::move(loaded);
     impl_->map.new_track_points.clear();
   }
+  impl_->tracks.ReserveIdsAbove(max_track_id);
   impl_->RecomputeBaselines();
   impl_->tracks.Clear();
   impl_->initializer.Reset();

@@ -58,6 +58,7 @@ struct StageTimings {
   double klt_ms = 0.0;
   double pose_ms = 0.0;
   double keyframe_ms = 0.0;  // decision + hand-over (or inline mapping when single-threaded)
+  double refind_ms = 0.0;    // re-finding dropped map points by projection (some frames)
   double initialise_ms = 0.0;
   double relocalise_ms = 0.0;
   double total_ms = 0.0;

@@ -1,13 +1,17 @@
 #pragma once
 
-// Initializer: picks the two keyframes the map starts from. The first live frame with enough
-// corners becomes the candidate first keyframe; every later frame is tested against it with
-// EstimateTwoViewGeometry (essential matrix or homography, whichever explains the tracks that
-// span the pair) and accepted only when the pair has enough inliers, enough median parallax and
-// few points behind the cameras, and, with a metric hook, a metric translation that is long
-// enough and points the same way. Until then each frame gets a reason with the numbers
-// ("median parallax 0.6 deg < 2 deg", "only 40 tracks span the candidate pair, need 80").
+// Initializer: picks the two keyframes the map starts from. Live frames with enough corners
+// become candidate first keyframes (one every init_reference_interval frames, a few kept); every
+// later frame is tested against the oldest candidate that still shares enough tracks with it,
+// then the newer ones, with EstimateTwoViewGeometry (essential matrix or homography, whichever
+// explains the tracks that span the pair). A pair is accepted only with enough inliers, enough
+// parallax (a median of init_min_parallax_deg, or on forward motion a lower median with enough
+// points triangulated at init_min_parallax_deg) and few points behind the cameras, and, with a
+// metric hook, a metric translation that is long enough and points the same way. Until then each
+// frame gets a reason with the numbers ("median parallax 0.6 deg < 2 deg", "only 40 tracks span
+// the candidate pair, need 80").
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -49,15 +53,24 @@ class Initializer {
 
   InitAttempt Step(Timestamp t_ns, const cv::Mat& image, const std::vector<Track>& tracks,
                    const MetricMotionFn& metric);
-  void Reset() { reference_.reset(); }
-  const std::optional<InitReference>& reference() const { return reference_; }
+  void Reset() {
+    references_.clear();
+    used_.reset();
+  }
+  bool has_reference() const { return !references_.empty(); }
+  // The first keyframe of the last successful Step (nullptr before one).
+  const InitReference* reference() const { return used_ ? &*used_ : nullptr; }
 
  private:
-  void SetReference(Timestamp t_ns, const cv::Mat& image, const std::vector<Track>& tracks);
+  void AddReference(Timestamp t_ns, const cv::Mat& image, const std::vector<Track>& tracks);
+  InitAttempt TryPair(const InitReference& ref, Timestamp t_ns, const std::vector<Track>& tracks,
+                      const MetricMotionFn& metric, bool* spans);
 
   SlamOptions options_;
   double focal_px_;
-  std::optional<InitReference> reference_;
+  std::deque<InitReference> references_;  // oldest first
+  std::optional<InitReference> used_;
+  int frames_since_reference_ = 0;
   int attempts_ = 0;
 };
 

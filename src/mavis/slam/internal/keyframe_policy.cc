@@ -13,6 +13,15 @@ KeyframeDecision DecideKeyframe(const KeyframeQuery& q, const SlamOptions& optio
     min_baseline = std::min(min_baseline, (c - q.center_map).norm());
   }
   const double needed = options.keyframe_baseline_ratio * q.mean_baseline;
+  // About to fail (the pose needs min_pose_inliers): a keyframe now, whatever the baseline, so
+  // that the tracks it holds get the views they are triangulated from before they are gone.
+  if (q.num_mapped < options.keyframe_critical_mapped_tracks &&
+      q.frames_since_keyframe >= options.keyframe_critical_min_frames) {
+    d.insert = true;
+    d.why = fmt::format("only {} mapped tracks (< {}): tracking is about to fail", q.num_mapped,
+                        options.keyframe_critical_mapped_tracks);
+    return d;
+  }
   const bool starving = q.num_mapped < options.keyframe_min_mapped_tracks;
   if (starving && q.frames_since_keyframe >= options.keyframe_min_frames / 2 &&
       min_baseline >= 0.5 * needed) {

@@ -78,6 +78,7 @@ std::optional<BundleJob> LocalMapper::PrepareBundle(const Map& map) const {
   int num_free = n <= 2 ? n : std::min(options_.local_ba_free_keyframes, n - 2);
   num_free = std::max(num_free, 1);
   const int num_fixed = n <= 2 ? 0 : std::min(options_.local_ba_fixed_keyframes, n - num_free);
+  int num_fixed_total = num_fixed;
 
   BundleJob job;
   std::unordered_map<KeyframeId, int> pose_index;
@@ -85,15 +86,50 @@ std::optional<BundleJob> LocalMapper::PrepareBundle(const Map& map) const {
   std::vector<const Keyframe*> window;
   for (int k = 0; k < num_free + num_fixed; ++k) window.push_back(&(--it)->second);
   std::reverse(window.begin(), window.end());  // oldest first: the fixed ones
+  // The keyframes outside the window that see the most points of the free keyframes join as
+  // fixed ones. Without them the window floats whenever its id neighbours do not share its
+  // points (after relocalisation into an old part of the map, or into a loaded map, the
+  // keyframes before it by id are elsewhere): the bundle adjustment would then move those old
+  // points at will and re-fix the gauge, i.e. the scale, on the newest keyframes.
+  {
+    std::unordered_map<KeyframeId, int> in_window;
+    for (const Keyframe* kf : window) in_window.emplace(kf->id, 1);
+    std::unordered_map<KeyframeId, int> shared;
+    for (int k = num_fixed; k < static_cast<int>(window.size()); ++k) {
+      for (const KeyframeObservation& obs : window[k]->observations) {
+        const MapPoint* point = map.FindPoint(obs.point_id);
+        if (point == nullptr || !point->good()) continue;
+        for (const MapPointObservation& o : point->observations) {
+          if (!in_window.count(o.keyframe_id)) ++shared[o.keyframe_id];
+        }
+      }
+    }
+    std::vector<std::pair<int, KeyframeId>> ranked;
+    for (const auto& [id, count] : shared) ranked.emplace_back(count, id);
+    // Most shared first, the newer one on a tie (deterministic order).
+    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second > b.second;
+    });
+    if (static_cast<int>(ranked.size()) > options_.local_ba_covisible_fixed_keyframes) {
+      ranked.resize(options_.local_ba_covisible_fixed_keyframes);
+    }
+    std::vector<const Keyframe*> covisible;
+    for (const auto& [count, id] : ranked) {
+      const Keyframe* kf = map.FindKeyframe(id);
+      if (kf != nullptr && count >= options_.local_ba_min_shared_points) covisible.push_back(kf);
+    }
+    window.insert(window.begin(), covisible.begin(), covisible.end());
+    num_fixed_total = num_fixed + static_cast<int>(covisible.size());
+  }
   for (int k = 0; k < static_cast<int>(window.size()); ++k) {
     pose_index[window[k]->id] = k;
     job.keyframe_ids.push_back(window[k]->id);
     job.problem.T_cam_world.push_back(window[k]->T_map_cam.inverse());
-    job.problem.pose_fixed.push_back(k < num_fixed ? 1 : 0);
+    job.problem.pose_fixed.push_back(k < num_fixed_total ? 1 : 0);
   }
 
   std::unordered_map<MapPointId, int> point_index;
-  for (int k = num_fixed; k < static_cast<int>(window.size()); ++k) {
+  for (int k = num_fixed_total; k < static_cast<int>(window.size()); ++k) {
     for (const KeyframeObservation& obs : window[k]->observations) {
       if (obs.point_id == kInvalidMapPointId || point_index.count(obs.point_id)) continue;
       const MapPoint* point = map.FindPoint(obs.point_id);

@@ -3,7 +3,8 @@
 // LocalMapper: what happens after a keyframe is inserted (thesis MapMaker): new points are
 // triangulated from the keyframe's unmapped tracks and the earlier keyframes that saw the same
 // tracks (TriangulatePoint gates: angle, reprojection error, in front); a local bundle
-// adjustment moves the newest keyframes (5 free, 2 fixed before them) and the points they see;
+// adjustment moves the newest keyframes (5 free, 2 fixed before them, and fixed the keyframes
+// elsewhere in the map that share the most of their points) and the points they see;
 // observations that stay above the error gate are cut, points left with fewer than two views
 // turn false, and keyframes whose points other keyframes see almost all are removed.
 //

@@ -6,6 +6,7 @@
 // given pixels (relocalisation hands over its PnP inliers) and keeps mapped tracks when
 // crowded tracks are thinned. Pixels: OpenCV convention; xn on the z = 1 plane.
 
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -40,6 +41,9 @@ class TrackSet {
   bool Seed(const Eigen::Vector2d& uv_px, MapPointId point_id);
   void RemoveIf(const std::vector<char>& remove);  // one flag per track
   void Clear();  // forgets the tracks, keeps the last pyramid (ids keep counting)
+  // New tracks get ids above `id`: a loaded map's keyframes hold the track ids of the flight
+  // that made it, and triangulation pairs keyframe views by track id.
+  void ReserveIdsAbove(features::TrackId id) { next_id_ = std::max(next_id_, id + 1); }
 
   std::vector<Track>& tracks() { return tracks_; }
   const std::vector<Track>& tracks() const { return tracks_; }
