@@ -77,7 +77,9 @@ TEST(ReconRealData, TempleSparseRingRegistersAllViews) {
 // Known gap (docs/recon.md): 9 of 16 register (6 before the denser SIFT and the two-view
 // registration). Two weak links of the ring (dinoSR0005-0006-0007 with 19 and 16 verified
 // matches, 0012-0013-0014 with 31 and 19) leave the views between them with 0-2 model points
-// when their turn comes, too few to fix the scale of a two-view pose.
+// when their turn comes, too few to fix the scale of a two-view pose. A second model grows over
+// 0007-0013 but shares only the view 0013 and at most one track with the first, so its scale
+// cannot be checked and the merge is refused (SfmOptions::max_merged_models).
 TEST(ReconRealData, DISABLED_DinoSparseRingRegistersAllViews) {
   Check({"middlebury_dinoSparseRing", 0, 16, 0.004, 0.5, 8.0});
 }

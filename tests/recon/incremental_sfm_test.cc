@@ -110,11 +110,37 @@ TEST(IncrementalSfm, RegistersFromTwoViewGeometryWhenPnpCannot) {
   EXPECT_LT(accuracy.max_center_error, 0.01);
   EXPECT_LT(accuracy.max_rotation_error_deg, 0.1);  // measured 0.059 (PnP path: < 0.05)
 
-  // Without it only the initial pair registers, and the others say why.
+  // Without it (and without second models) only the initial pair registers, and the others say
+  // why.
   options.two_view_registration = false;
+  options.max_merged_models = 0;
   const SfmResult pnp_only = RunIncrementalSfm(scene.problem, options);
   EXPECT_EQ(pnp_only.report.num_registered, 2);
   EXPECT_EQ(pnp_only.report.unregistered.size(), 6u);
+}
+
+// With neither PnP nor the two-view registration able to add an image, every image must come in
+// through second models started from pairs of the unregistered images and merged by the
+// similarity their seam pairs (verified pairs across the models) give.
+TEST(IncrementalSfm, MergesSecondModelsWhenNoImageCanRegister) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 8;
+  so.outlier_ratio = 0.05;
+  const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  SfmOptions options;
+  options.min_pnp_inliers = 100000;
+  options.two_view_registration = false;
+  options.max_merged_models = 4;
+  const SfmResult result = RunIncrementalSfm(scene.problem, options);
+  ASSERT_TRUE(result.report.success) << result.report.message;
+  EXPECT_EQ(result.report.num_registered, 8);
+  EXPECT_GE(result.report.num_merged_models, 1);
+  EXPECT_LE(result.report.num_merged_models, 4);
+  EXPECT_LT(result.report.mean_reprojection_error_px, 0.5);
+  const SfmAccuracy accuracy = EvaluateSfm(result.model, Truth(scene));
+  ASSERT_TRUE(accuracy.ok) << accuracy.message;
+  EXPECT_LT(accuracy.max_center_error, 0.01);
+  EXPECT_LT(accuracy.max_rotation_error_deg, 0.1);
 }
 
 }  // namespace

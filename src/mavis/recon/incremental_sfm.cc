@@ -8,6 +8,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/geometry/two_view_geometry.h"
+#include "mavis/recon/internal/model_merge.h"
 #include "mavis/recon/internal/sfm_mapper.h"
 
 namespace mavis::recon {
@@ -27,9 +28,14 @@ struct InitialPair {
 
 // The verified pair whose two-view geometry triangulates the most points with enough parallax.
 InitialPair ChooseInitialPair(const SfmProblem& problem, const internal::SfmMapper& mapper,
-                              const SfmOptions& options, double min_parallax_deg, int min_inliers) {
+                              const SfmOptions& options, double min_parallax_deg, int min_inliers,
+                              const std::vector<char>& allowed_images = {}) {
   std::vector<int> order;
   for (int p = 0; p < static_cast<int>(problem.pairs.size()); ++p) {
+    if (!allowed_images.empty() &&
+        (!allowed_images[problem.pairs[p].image1] || !allowed_images[problem.pairs[p].image2])) {
+      continue;
+    }
     if (problem.pairs[p].verified &&
         static_cast<int>(problem.pairs[p].inliers.size()) >= min_inliers) {
       order.push_back(p);
@@ -167,6 +173,94 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
   }
 }
 
+// The initial pair (strict, then relaxed) among the allowed images (all when empty).
+InitialPair ChooseInitialPairRelaxed(const SfmProblem& problem, const internal::SfmMapper& mapper,
+                                     const SfmOptions& options,
+                                     const std::vector<char>& allowed_images = {}) {
+  InitialPair init = ChooseInitialPair(problem, mapper, options, options.init_min_parallax_deg,
+                                       options.init_min_inliers, allowed_images);
+  if (init.pair_index < 0) {
+    // Small baselines or weak texture: accept what the two-view geometry itself accepts.
+    init = ChooseInitialPair(problem, mapper, options, 1.0, std::min(options.init_min_inliers, 30),
+                             allowed_images);
+  }
+  return init;
+}
+
+// Two-view start of a model on the chosen pair: poses, points, bundle adjustment, filtering.
+void Initialize(const SfmProblem& problem, internal::SfmMapper& mapper, const SfmOptions& options,
+                const InitialPair& init, SfmReport& report) {
+  const ImagePairMatches& pair = problem.pairs[init.pair_index];
+  mapper.SetPose(pair.image1, SE3d(), false);
+  mapper.SetPose(pair.image2, init.geometry.T_2_1, false);
+  mapper.TriangulateImage(pair.image2);
+  const int num_initial_points = mapper.num_points();
+  const BundleReport ba = mapper.Adjust({}, options.global_ba_iterations);
+  ++report.num_global_ba;
+  const int num_deleted = mapper.FilterPoints();
+  spdlog::debug("sfm: initial BA {:.2f} -> {:.2f} px, {} of {} points removed: {}",
+                ba.initial_rms_px, ba.final_rms_px, num_deleted, num_initial_points, ba.message);
+}
+
+void AddTimings(const SfmTimings& from, SfmTimings& to) {
+  to.initialization_s += from.initialization_s;
+  to.registration_s += from.registration_s;
+  to.triangulation_s += from.triangulation_s;
+  to.bundle_adjustment_s += from.bundle_adjustment_s;
+  to.filtering_s += from.filtering_s;
+}
+
+// Grows a second model from the best pair of the images `mapper` has not registered and merges
+// it into `mapper`. Returns the images added (none when no pair starts a model or the models
+// cannot be related).
+std::vector<int> GrowAndMergeSecondModel(const SfmProblem& problem, internal::SfmMapper& mapper,
+                                         const SfmOptions& options, SfmReport& report) {
+  const int n = mapper.num_images();
+  std::vector<char> unregistered(n, 0);
+  for (int i = 0; i < n; ++i) unregistered[i] = mapper.registered(i) ? 0 : 1;
+  auto t0 = Clock::now();
+  internal::SfmMapper second(problem, options);
+  const InitialPair init = ChooseInitialPairRelaxed(problem, second, options, unregistered);
+  if (init.pair_index < 0) {
+    report.timings.initialization_s += SecondsSince(t0);
+    spdlog::debug("sfm: no pair of the unregistered images starts a second model");
+    return {};
+  }
+  SfmReport sub;
+  Initialize(problem, second, options, init, sub);
+  sub.timings.initialization_s = SecondsSince(t0);
+  RegisterRemaining(second, options, {}, sub);
+  t0 = Clock::now();
+  second.Adjust({}, options.global_ba_iterations);
+  second.FilterPoints();
+  sub.timings.bundle_adjustment_s += SecondsSince(t0);
+  AddTimings(sub.timings, report.timings);
+  report.num_local_ba += sub.num_local_ba;
+  report.num_global_ba += sub.num_global_ba + 1;
+  const internal::ModelMergeEstimate merge =
+      internal::EstimateModelMerge(problem, mapper, second, options);
+  const ImagePairMatches& pair = problem.pairs[init.pair_index];
+  spdlog::info("sfm: second model from {} - {}: {} images; merge: {}",
+               problem.images[pair.image1].name, problem.images[pair.image2].name,
+               second.num_registered(), merge.message);
+  if (!merge.success) return {};
+  t0 = Clock::now();
+  const std::vector<int> added = internal::MergeModelPoses(mapper, second, merge.sim3_1_2);
+  for (const int i : added) mapper.TriangulateImage(i);
+  mapper.Retriangulate();
+  report.timings.triangulation_s += SecondsSince(t0);
+  t0 = Clock::now();
+  mapper.Adjust({}, options.global_ba_iterations);
+  ++report.num_global_ba;
+  report.timings.bundle_adjustment_s += SecondsSince(t0);
+  t0 = Clock::now();
+  mapper.FilterPoints();
+  mapper.Retriangulate();
+  report.timings.filtering_s += SecondsSince(t0);
+  ++report.num_merged_models;
+  return added;
+}
+
 void Finish(internal::SfmMapper& mapper, const SfmOptions& options, SfmReport& report) {
   auto t0 = Clock::now();
   mapper.Retriangulate();
@@ -226,6 +320,8 @@ void SfmOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(pnp_max_error_px, 0.0);
   MAVIS_CHECK_OPTION_GT(max_registration_attempts, 0);
   MAVIS_CHECK_OPTION_GE(min_two_view_scale_points, 3);
+  MAVIS_CHECK_OPTION_GE(max_merged_models, 0);
+  MAVIS_CHECK_OPTION_GT(merge_max_rotation_spread_deg, 0.0);
   MAVIS_CHECK_OPTION_GT(max_reprojection_error_px, 0.0);
   MAVIS_CHECK_OPTION_GE(min_triangulation_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(local_ba_num_images, 0);
@@ -245,12 +341,7 @@ SfmResult RunIncrementalSfm(const SfmProblem& problem, const SfmOptions& options
   internal::SfmMapper mapper(problem, options);
   SfmReport report;
   auto t0 = Clock::now();
-  InitialPair init = ChooseInitialPair(problem, mapper, options, options.init_min_parallax_deg,
-                                       options.init_min_inliers);
-  if (init.pair_index < 0) {
-    // Small baselines or weak texture: accept what the two-view geometry itself accepts.
-    init = ChooseInitialPair(problem, mapper, options, 1.0, std::min(options.init_min_inliers, 30));
-  }
+  const InitialPair init = ChooseInitialPairRelaxed(problem, mapper, options);
   report.timings.initialization_s = SecondsSince(t0);
   if (init.pair_index < 0) {
     int verified = 0;
@@ -277,18 +368,17 @@ SfmResult RunIncrementalSfm(const SfmProblem& problem, const SfmOptions& options
                problem.images[pair.image1].name, problem.images[pair.image2].name,
                pair.inliers.size(), init.geometry.num_triangulated,
                init.geometry.median_parallax_deg);
-  mapper.SetPose(pair.image1, SE3d(), false);
-  mapper.SetPose(pair.image2, init.geometry.T_2_1, false);
-  mapper.TriangulateImage(pair.image2);
-  const int num_initial_points = mapper.num_points();
-  const BundleReport ba = mapper.Adjust({}, options.global_ba_iterations);
-  ++report.num_global_ba;
-  const int num_deleted = mapper.FilterPoints();
-  spdlog::debug("sfm: initial BA {:.2f} -> {:.2f} px, {} of {} points removed: {}",
-                ba.initial_rms_px, ba.final_rms_px, num_deleted, num_initial_points, ba.message);
+  Initialize(problem, mapper, options, init, report);
   report.timings.initialization_s = SecondsSince(t0);
   if (progress) progress(mapper.num_registered(), mapper.num_images());
   RegisterRemaining(mapper, options, progress, report);
+  for (int k = 0; k < options.max_merged_models && mapper.num_registered() < mapper.num_images();
+       ++k) {
+    if (GrowAndMergeSecondModel(problem, mapper, options, report).empty()) break;
+    if (progress) progress(mapper.num_registered(), mapper.num_images());
+    report.unregistered.clear();  // RegisterRemaining lists the ones still left
+    RegisterRemaining(mapper, options, progress, report);
+  }
   Finish(mapper, options, report);
   return MakeResult(problem, mapper, std::move(report), start);
 }

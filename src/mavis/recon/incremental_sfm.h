@@ -11,7 +11,10 @@
 //  4. local bundle adjustment (the new image and its most covisible images free, their other
 //     observers fixed) after every registration, global bundle adjustment whenever the model has
 //     grown by global_ba_growth, each followed by outlier filtering (reprojection error,
-//     triangulation angle); retriangulation of the failed tracks after each global adjustment.
+//     triangulation angle); retriangulation of the failed tracks after each global adjustment;
+//  5. when images remain unregistered, a second model grown from the best pair among them,
+//     merged into the first by a similarity (common images, seam pairs), then global bundle
+//     adjustment and back to 2.
 //
 // Known-pose mode (RunKnownPoseSfm): images with a known T_cam_world (vehicle poses from SLAM or
 // ground truth) start registered, all their tracks are triangulated, and every bundle adjustment
@@ -48,6 +51,13 @@ struct SfmOptions {
   // sees (at least this many must then reproject within pnp_max_error_px).
   bool two_view_registration = true;
   int min_two_view_scale_points = 4;
+  // When images remain that neither path can register (links of the overlap graph too weak to
+  // carry the scale): grow a second model from the best pair among them and merge it into the
+  // first by the similarity its common images and seam pairs give (internal/model_merge.h),
+  // up to this many times; 0 disables it. The rotations of the links must agree within
+  // merge_max_rotation_spread_deg.
+  int max_merged_models = 3;
+  double merge_max_rotation_spread_deg = 5.0;
 
   // Triangulation and filtering.
   double max_reprojection_error_px = 4.0;
@@ -91,6 +101,7 @@ struct SfmReport {
   std::pair<int, int> initial_pair{-1, -1};  // image indices (incremental mode)
   int num_local_ba = 0;
   int num_global_ba = 0;
+  int num_merged_models = 0;              // second models merged in (SfmOptions::max_merged_models)
   std::vector<std::string> unregistered;  // "name: why"
   SfmTimings timings;
 };

@@ -262,9 +262,47 @@ PnpResult SfmMapper::RegisterFromNeighbor(int image, int min_points) {
   return result;
 }
 
+std::optional<SE3d> SfmMapper::RelativePose(int pair_index, int first) const {
+  const ImagePairMatches& pair = problem_.pairs[pair_index];
+  const bool swap = pair.image1 != first;
+  const int i1 = swap ? pair.image2 : pair.image1;
+  const int i2 = swap ? pair.image1 : pair.image2;
+  std::vector<Eigen::Vector2d> x1, x2;
+  for (const FeatureMatch& m : pair.inliers) {
+    x1.push_back(x_[i1][swap ? m.feature2 : m.feature1]);
+    x2.push_back(x_[i2][swap ? m.feature1 : m.feature2]);
+  }
+  if (x1.size() < 8) return std::nullopt;
+  TwoViewOptions to;
+  to.focal_px = 0.5 * (focal_[i1] + focal_[i2]);
+  to.max_error_px = options_.pnp_max_error_px;
+  to.min_inliers = std::min<int>(15, static_cast<int>(x1.size()));
+  to.min_parallax_deg = 1.0;
+  to.min_point_parallax_deg = options_.min_triangulation_angle_deg;
+  to.ransac.seed = options_.seed + 7919u * static_cast<std::uint64_t>(pair_index + 1);
+  to.ransac.max_iterations = 2000;
+  const TwoViewResult geometry = EstimateTwoViewGeometry(x1, x2, to);
+  if (!geometry.success) return std::nullopt;
+  return geometry.T_2_1;
+}
+
 PnpResult SfmMapper::RelocalizeImage(int image) {
   MAVIS_CHECK(registered_[image], "image {} is not registered", image);
   return Register(image);
+}
+
+std::vector<std::pair<int, Eigen::Vector3d>> SfmMapper::ObservedPoints(int image) const {
+  std::vector<std::pair<int, Eigen::Vector3d>> observed;
+  const std::vector<int>& track_of = tracks_.track_of_feature[image];
+  for (int f = 0; f < static_cast<int>(track_of.size()); ++f) {
+    const int t = track_of[f];
+    if (t < 0 || !has_point_[t]) continue;
+    const auto& obs = tracks_.tracks[t];
+    for (std::size_t e = 0; e < obs.size(); ++e) {
+      if (obs[e].image == image && active_[t][e]) observed.emplace_back(f, points_[t]);
+    }
+  }
+  return observed;
 }
 
 int SfmMapper::NumActiveObservations(int image) const {

@@ -27,6 +27,9 @@ class SfmMapper {
   const FeatureTracks& tracks() const { return tracks_; }
   const std::vector<Eigen::Vector2d>& normalized(int image) const { return x_[image]; }
   double focal(int image) const { return focal_[image]; }
+  const SE3d& T_cam_world(int image) const { return T_cam_world_[image]; }
+  // The image's active observations of triangulated points: (feature, point in the world).
+  std::vector<std::pair<int, Eigen::Vector3d>> ObservedPoints(int image) const;
 
   // Sets an image's pose as registered (initialisation, known poses).
   void SetPose(int image, const SE3d& T_cam_world, bool has_prior);
@@ -40,6 +43,9 @@ class SfmMapper {
   // points it sees give the baseline length. Succeeds when at least min_points of them then
   // reproject within pnp_max_error_px; the result's inliers count those points.
   PnpResult RegisterFromNeighbor(int image, int min_points);
+  // Relative pose T_2_1 (|t| = 1) of verified pair `pair` from its two-view geometry, camera 1
+  // being `first` (one of the pair's images); nullopt when the geometry fails.
+  std::optional<SE3d> RelativePose(int pair, int first) const;
   // PnP for a registered image with a prior (known-pose mode) whose prior is too far off for its
   // observations to agree with the points: replaces the pose (the prior stays) and activates
   // the inliers. Returns the PnP result.
