@@ -7,13 +7,14 @@
 #
 #   scripts/drone_flight_sweep.sh BUILD_DIR [OUT_DIR] [SEEDS] [PATHS]
 #     SEEDS default "1 2 3 4 5", PATHS default "hover square circle diamond";
-#     PLANS=0 skips the delay-plan part.
+#     PLANS=0 skips the delay-plan part, PLAN_SEEDS (default SEEDS) sets its seeds.
 # Each flight takes ~1-2x real time on one core (rendering + SLAM); run it niced.
 set -euo pipefail
 build=${1:?usage: drone_flight_sweep.sh BUILD_DIR [OUT_DIR] [SEEDS] [PATHS]}
 out=${2:-runs/drone_flight_sweep}
 seeds=${3:-"1 2 3 4 5"}
 paths=${4:-"hover square circle diamond"}
+plan_seeds=${PLAN_SEEDS:-$seeds}
 root=$(cd "$(dirname "$0")/.." && pwd)
 mavis="$build/bin/mavis"
 [ -x "$mavis" ] || mavis="$build/apps/mavis"
@@ -44,16 +45,16 @@ if [ "${PLANS:-1}" != 0 ]; then
     sed "s/latency_s: 0.075/latency_s: $latency/; s/^name: ardrone_square/name: ardrone_square_$latency/" \
       "$root/scenarios/ardrone_square.yaml" > "$scenario"
     for plan in A B C; do
-      for s in $seeds; do
+      for s in $plan_seeds; do
         fly "$scenario" "$out/plan${plan}_${latency}_seed$s" --seed "$s" --plan "$plan"
       done
     done
   done
 fi
 
-/usr/bin/python3 - "$out" "$seeds" "$paths" <<'PY'
+/usr/bin/python3 - "$out" "$seeds" "$paths" "$plan_seeds" <<'PY'
 import json, os, sys
-out, seeds, paths = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+out, seeds, paths, plan_seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4].split()
 
 def scale_until_landing(run, true_scale):
     """(error at the path's end, seconds from the scale's start until it stays within 2 %)."""
@@ -76,9 +77,9 @@ def scale_until_landing(run, true_scale):
     return samples[-1][1], (settled - samples[0][0]) if settled is not None else float("nan")
 
 
-def load(name):
+def load(name, seed_list=None):
     rows = []
-    for s in seeds:
+    for s in seed_list or seeds:
         run = os.path.join(out, f"{name}_seed{s}")
         f = os.path.join(run, "metrics.json")
         if os.path.exists(f):
@@ -111,7 +112,7 @@ lines += ["", "| plan | video latency | runs completed | RMS [cm] | max [cm] | e
           "|---|---|---|---|---|---|"]
 for latency in ("0.075", "0.200"):
     for plan in "ABC":
-        rows = load(f"plan{plan}_{latency}")
+        rows = load(f"plan{plan}_{latency}", plan_seeds)
         if not rows:
             continue
         done = sum(1 for r in rows if r["completed"])

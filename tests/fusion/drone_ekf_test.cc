@@ -252,6 +252,22 @@ TEST(DroneEkf, PlanCIsCloseToTheInOrderFilterAndPlanAIsBiased) {
   EXPECT_GT(rms_a, 2.0 * rms_c);
 }
 
+TEST(DroneEkf, PlanCDeadReckoningReappliesTheMeasurementsSinceTheFrame) {
+  // The vision state plus the navdata cached after the frame, applied as updates, is the same
+  // sequence of updates as the in-order filter: plan C's estimate must match it, covariance too
+  // (dead reckoning that only predicted, or overwrote the velocity, would drift from it).
+  const DroneEkfOptions o;
+  Scenario sc;
+  sc.slam_latency_s = 0.2;
+  const Flight f = MakeFlight(o, sc);
+  for (const Timestamp now : {FromSeconds(5.0), FromSeconds(9.37)}) {
+    const DroneEstimate c = RunUntil(o, DelayPlan::kFrameThenDeadReckon, f, sc, now).Estimate(now);
+    const DroneEstimate batch = BatchUntil(o, f, sc, now).Estimate(now);
+    EXPECT_LT((c.x - batch.x).cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_LT((c.P - batch.P).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
 TEST(DroneEkf, MeasuresEachSensorsLatencyFromItsStamps) {
   const DroneEkfOptions o;
   Scenario sc;

@@ -764,15 +764,17 @@ DroneEstimate DroneEkf::State() const {
 DroneEstimate DroneEkf::Estimate(Timestamp now_ns) const {
   Core c = core_;
   if (options_.plan == DelayPlan::kFrameThenDeadReckon) {
-    // Dead reckoning: the position integrates the cached navdata velocities; the covariance is
-    // predicted, not updated.
+    // Dead reckoning from the vision state: predict through the measurements cached since the
+    // frame and apply each of them as an EKF update (velocity, attitude, height, with their
+    // gates), so the estimate keeps everything plan B would have used. Floor steps and the
+    // gate-run bookkeeping are decided once, when the cache is folded into the vision state;
+    // here the floor offset of the vision state holds.
     for (const Event& e : cache_) {
       if (e.t_ns > now_ns) break;
       PredictTo(c, e.t_ns);
-      if (e.obs.has_velocity) {
-        c.x.segment<2>(ix::kV) =
-            Eigen::Rotation2Dd(c.x(ix::kYaw)).toRotationMatrix() * e.obs.v_heading;
-      }
+      if (e.obs.has_velocity) UpdateVelocity(c, e.obs, gates_[2]);
+      if (e.obs.has_attitude) UpdateAttitude(c, e.obs, gates_, true);
+      if (e.obs.has_height) UpdateHeight(c, e.obs.height_m, e.obs.height_sigma, gates_[1]);
     }
   }
   PredictTo(c, now_ns);

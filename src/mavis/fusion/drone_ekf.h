@@ -37,9 +37,10 @@
 //    measurements: the same result, to rounding, as processing everything in time order;
 //  - kFrameThenDeadReckon (plan C, the thesis' final scheme): navdata/height/attitude are cached;
 //    a SLAM pose for frame time t_k applies the cached measurements up to t_k, then the pose, and
-//    keeps that "vision state"; Estimate(now) copies it and dead-reckons to now with the cached
-//    navdata velocities (position integrates the measured velocity, the covariance is predicted
-//    but not updated).
+//    keeps that "vision state"; Estimate(now) copies it and dead-reckons to now: it predicts
+//    through the navdata/velocity/attitude/height measurements cached after the frame and
+//    applies each as a gated EKF update (state and covariance), so nothing received since the
+//    frame is lost against plan B.
 //
 // Bad input never corrupts the state: non-finite values or sigmas -> kInvalidInput; an arrival
 // time before the previous one ("time going backwards") -> kOutOfOrder; a measurement older than
