@@ -11,13 +11,13 @@
 # Writes OUT/sweep.csv and prints a Markdown table. Needs the mavis binary and a python3 with
 # numpy ($PYTHON, default python3).
 #
-#   scripts/slam_sweep.sh [--mavis build/bin/mavis] [--out /tmp/slam_sweep] [--levels "low"]
+#   scripts/slam_sweep.sh [--mavis build/bin/mavis] [--out runs/slam_sweep] [--levels "low"]
 #                         [--seeds "1 2"] [--duration-s 60]
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")/.." && pwd)"
 mavis="${here}/build/bin/mavis"
-out="/tmp/slam_sweep"
+out="runs/slam_sweep"
 levels="low medium high"
 seeds="1 2 3 4 5"
 duration=60
