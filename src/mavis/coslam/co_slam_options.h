@@ -1,0 +1,78 @@
+#pragma once
+
+// Options of CoSlamSystem (co_slam_system.h). Defaults follow CoSLAM (Zou & Tan 2013) and the
+// thesis fork where the thesis notes (section 3.2) give a value; the rest are working defaults of
+// this implementation, marked as such.
+
+#include <cstdint>
+
+#include "mavis/coslam/camera_grouping.h"
+#include "mavis/coslam/dynamic_point_check.h"
+#include "mavis/coslam/map_point_state.h"
+#include "mavis/coslam/target_estimator.h"
+
+namespace mavis::coslam {
+
+struct CoSlamOptions {
+  // Initialisation from the cameras' first overlapping views.
+  int init_min_matches = 20;          // unconstrained descriptor matches (seeds of E)
+  int init_min_points = 30;           // triangulated points the map must start with
+  double init_max_epipolar_px = 2.0;  // essential-matrix RANSAC (Sampson distance)
+  double init_min_angle_deg = 1.0;    // triangulation angle of an initial point
+  std::uint64_t seed = 1;             // every RANSAC draws from this
+
+  // Per-camera tracking.
+  double pose_pixel_variance = 10.0;     // CoSLAM PIXEL_ERR_VAR, px^2
+  double pose_gate = 2.0;                // Mahalanobis gate (x after_merge_gate_factor after merge)
+  double after_merge_gate_factor = 3.0;  // 2 -> 6, as CoSLAM
+  int after_merge_frames = 60;
+  double pnp_max_error_px = 4.0;
+  int min_pose_inliers = 12;      // fewer: the camera is lost this frame
+  int lost_after_frames = 3;      // consecutive failed frames before kLost
+  int max_missing_frames = 0;     // frames without data before kLost (0: the first one)
+  bool refine_points = true;      // sequential EKF update of static inliers (seqTriangulate)
+  int register_min_inliers = 20;  // registering a new or lost camera by descriptors + PnP
+
+  // Inter- and intra-camera mapping.
+  int mapping_interval = 3;          // CoSLAM: every 3 frames
+  double epipolar_band_px = 8.0;     // inter-camera candidates within this of the line
+  int max_descriptor_distance = 64;  // Hamming bits (of 256)
+  double descriptor_ratio = 0.8;     // Lowe ratio between the two best in the band
+  double triangulation_max_error_px = 3.0;
+  double triangulation_min_angle_deg = 1.0;  // inter-camera
+  int intra_min_track_frames = 10;           // intra-camera: track age before triangulation
+  // Thesis ch.4: MIN_TRI_ANGLE 5 deg; 8 keeps the poorly conditioned points of low-parallax
+  // tracks out, which drove most of the drift in the simulated arena.
+  double intra_min_angle_deg = 8.0;
+  int max_points_per_camera = 800;  // CoSLAM nMaxMapPts: no new points above this
+  int history_frames = 60;          // observation history kept per track and point
+  int active_frames = 250;  // CoSLAM numActFrm: unseen static points dropped after; 0: never
+
+  // Classification.
+  double classify_pixel_variance = 12.0;  // CoSLAM pixelVar (thesis fork: 3)
+  DynamicPointCheckOptions dynamic_check{};
+  MapPointStateOptions state{};
+  double max_sigma_depth_ratio = 0.2;  // well conditioned: sqrt(trace cov) <= this x distance
+
+  // Camera groups.
+  CameraGroupingOptions grouping{};
+
+  // Bundle adjustment, synchronous (in ProcessFrame) every ba_interval frames over the last
+  // ba_window frames of every tracking camera; the oldest frame of the window is held fixed.
+  int ba_interval = 10;  // 0: off
+  int ba_window = 20;
+  int ba_max_iterations = 15;
+  double ba_huber_px = 2.0;
+
+  // Inter-camera pose estimation: a camera with fewer static inliers than this is re-estimated
+  // jointly with the other cameras of its group over the dynamic points they share.
+  int inter_camera_min_static = 40;  // CoSLAM's intended trigger; 0: off
+  int inter_camera_max_dynamic = 60;
+
+  // Target from the certain dynamic points.
+  TargetEstimatorOptions target{};
+
+  void Check() const;  // throws InvalidOptions naming the field
+};
+
+}  // namespace mavis::coslam

@@ -1,0 +1,200 @@
+// Initialisation from the cameras' overlapping first views (CoSLAM's InitMap): the camera pair
+// with the most ORB matches, the essential matrix between them, the relative pose and the
+// triangulated points; then, with known start poses, the metric world frame by scale + Kabsch.
+
+#include <algorithm>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "mavis/coslam/epipolar_matcher.h"
+#include "mavis/coslam/internal/system_state.h"
+#include "mavis/coslam/metric_alignment.h"
+#include "mavis/features/matcher.h"
+#include "mavis/geometry/essential.h"
+#include "mavis/geometry/triangulation.h"
+
+namespace mavis::coslam::internal {
+namespace {
+
+struct PairMatches {
+  int a = -1;
+  int b = -1;
+  std::vector<features::Match> matches;  // query: a's feature, train: b's
+};
+
+PairMatches MatchPair(const SystemState& s, int a, int b) {
+  PairMatches out{a, b, {}};
+  const CameraFeatures& fa = s.cameras[a].features;
+  const CameraFeatures& fb = s.cameras[b].features;
+  if (fa.descriptors.empty() || fb.descriptors.empty()) return out;
+  features::MatchOptions mo;
+  mo.max_ratio = s.options.descriptor_ratio;
+  mo.mutual = true;
+  mo.max_distance = s.options.max_descriptor_distance;
+  std::vector<std::uint8_t> va(fa.size()), vb(fb.size());
+  for (int i = 0; i < fa.size(); ++i) va[i] = fa.has_descriptor(i) && s.cameras[a].xn_ok[i];
+  for (int i = 0; i < fb.size(); ++i) vb[i] = fb.has_descriptor(i) && s.cameras[b].xn_ok[i];
+  out.matches = features::MatchBinary(fa.descriptors, fb.descriptors, mo, va, vb);
+  return out;
+}
+
+}  // namespace
+
+bool TryInitialise(SystemState* s, std::string* reason) {
+  const CoSlamOptions& o = s->options;
+  PairMatches best;
+  for (int a = 0; a < s->num_cameras(); ++a) {
+    if (!s->cameras[a].has_data) continue;
+    for (int b = a + 1; b < s->num_cameras(); ++b) {
+      if (!s->cameras[b].has_data) continue;
+      PairMatches m = MatchPair(*s, a, b);
+      if (m.matches.size() > best.matches.size()) best = std::move(m);
+    }
+  }
+  if (best.a < 0 || static_cast<int>(best.matches.size()) < o.init_min_matches) {
+    *reason = fmt::format("{} matches between the cameras' views, need {}", best.matches.size(),
+                          o.init_min_matches);
+    return false;
+  }
+  CameraSlot& ca = s->cameras[best.a];
+  CameraSlot& cb = s->cameras[best.b];
+  EssentialOptions eo;
+  eo.max_error_px = o.init_max_epipolar_px;
+  eo.focal_px = 0.5 * (ca.focal_px + cb.focal_px);
+  eo.ransac.seed = o.seed;
+  const auto solve = [&](const std::vector<std::pair<int, int>>& pairs,
+                         std::vector<Eigen::Vector2d>* x1, std::vector<Eigen::Vector2d>* x2,
+                         EssentialResult* E, RelativePose* rel) {
+    x1->clear();
+    x2->clear();
+    for (const auto& [i, j] : pairs) {
+      x1->push_back(ca.xn[i]);
+      x2->push_back(cb.xn[j]);
+    }
+    *E = EstimateEssential(*x1, *x2, eo);
+    if (!E->success) return false;
+    *rel = RecoverRelativePose(E->model, *x1, *x2, E->inlier_mask);
+    return rel->success;
+  };
+  // Seeds from unconstrained descriptor matching, then every feature searched along the
+  // epipolar lines of the seeds' relative pose: wide baselines leave few unconstrained matches.
+  std::vector<std::pair<int, int>> pairs;
+  for (const features::Match& m : best.matches) pairs.emplace_back(m.query, m.train);
+  std::vector<Eigen::Vector2d> x1, x2;
+  EssentialResult E;
+  RelativePose rel;
+  if (!solve(pairs, &x1, &x2, &E, &rel) || E.num_inliers < o.init_min_matches / 2) {
+    *reason = fmt::format("essential matrix from {} matches: {} ({} inliers)", pairs.size(),
+                          E.success ? "too few inliers" : E.message, E.num_inliers);
+    return false;
+  }
+  {
+    EpipolarMatchSide side_a, side_b;
+    std::vector<int> index_a, index_b;
+    side_a.T_world_cam = SE3d();
+    side_b.T_world_cam = rel.T_2_1.inverse();
+    side_a.focal_px = ca.focal_px;
+    side_b.focal_px = cb.focal_px;
+    for (int i = 0; i < ca.features.size(); ++i) {
+      if (!ca.xn_ok[i] || !ca.features.has_descriptor(i)) continue;
+      index_a.push_back(i);
+      side_a.xn.push_back(ca.xn[i]);
+      side_a.descriptors.push_back(ca.features.descriptors.row(i));
+    }
+    for (int j = 0; j < cb.features.size(); ++j) {
+      if (!cb.xn_ok[j] || !cb.features.has_descriptor(j)) continue;
+      index_b.push_back(j);
+      side_b.xn.push_back(cb.xn[j]);
+      side_b.descriptors.push_back(cb.features.descriptors.row(j));
+    }
+    EpipolarMatchOptions mo;
+    mo.band_px = 2.0 * o.init_max_epipolar_px;
+    mo.max_distance = o.max_descriptor_distance;
+    mo.max_ratio = o.descriptor_ratio;
+    const std::vector<EpipolarMatch> guided = MatchAlongEpipolarLines(side_a, side_b, mo);
+    if (guided.size() > static_cast<std::size_t>(E.num_inliers)) {
+      std::vector<std::pair<int, int>> more;
+      for (const EpipolarMatch& m : guided) more.emplace_back(index_a[m.a], index_b[m.b]);
+      std::vector<Eigen::Vector2d> y1, y2;
+      EssentialResult E2;
+      RelativePose rel2;
+      if (solve(more, &y1, &y2, &E2, &rel2) && E2.num_inliers > E.num_inliers) {
+        pairs = std::move(more);
+        x1 = std::move(y1);
+        x2 = std::move(y2);
+        E = std::move(E2);
+        rel = std::move(rel2);
+      }
+    }
+  }
+  if (E.num_inliers < o.init_min_points) {
+    *reason =
+        fmt::format("essential matrix: {} inliers, need {}", E.num_inliers, o.init_min_points);
+    return false;
+  }
+  // Map frame: camera a at the origin, unit baseline.
+  const SE3d T_map_a;
+  const SE3d T_map_b = rel.T_2_1.inverse();
+  const std::vector<SE3d> T_cam_map = {T_map_a.inverse(), rel.T_2_1};
+
+  TriangulationOptions to;
+  to.focal_px = eo.focal_px;
+  to.min_angle_deg = o.init_min_angle_deg;
+  to.max_error_px = o.triangulation_max_error_px;
+  struct NewPoint {
+    int match = 0;
+    TriangulatedPoint point;
+  };
+  std::vector<NewPoint> created;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!rel.in_front_mask[k]) continue;
+    const std::vector<Eigen::Vector2d> obs = {x1[k], x2[k]};
+    TriangulatedPoint p = TriangulatePoint(T_cam_map, obs, to);
+    if (p.ok()) created.push_back({static_cast<int>(k), p});
+  }
+  if (static_cast<int>(created.size()) < o.init_min_points) {
+    *reason = fmt::format("{} points triangulated from the first views, need {}", created.size(),
+                          o.init_min_points);
+    return false;
+  }
+
+  Sim3d S_world_map;
+  if (ca.known_pose && cb.known_pose) {
+    const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
+    const std::vector<SE3d> world_poses = {*ca.known_pose, *cb.known_pose};
+    const MetricAlignment align = AlignStartPoses(map_poses, world_poses);
+    if (!align.ok) {
+      *reason = "metric alignment to the start poses: " + align.reason;
+      return false;
+    }
+    S_world_map = align.S_world_map;
+  }
+  const Eigen::Matrix3d sR = S_world_map.scale() * S_world_map.rotation().matrix();
+
+  ca.T_world_cam = S_world_map.TransformPose(T_map_a);
+  cb.T_world_cam = S_world_map.TransformPose(T_map_b);
+  for (CameraSlot* c : {&ca, &cb}) {
+    c->pose_valid = true;
+    c->state = CameraState::kTracking;
+    c->reason.clear();
+    c->failed_frames = 0;
+    c->covariance.setZero();
+  }
+  for (const NewPoint& np : created) {
+    const auto& [ia, ib] = pairs[np.match];
+    PointEstimate e;
+    e.p_world = S_world_map * np.point.point_world;
+    e.covariance = sR * np.point.covariance * sR.transpose();
+    // Both views are of one instant: nothing tells static from moving yet. Static, as CoSLAM;
+    // points on a moving object fail the pose gate within a few steps and are re-classified.
+    const PointId id = s->AddPoint(e, MapPointState::kStatic);
+    MapPoint& p = s->points.at(id);
+    p.descriptor = ca.features.descriptors.row(ia).clone();
+    ca.tracks[ca.features.track_ids[ia]].point = id;
+    cb.tracks[cb.features.track_ids[ib]].point = id;
+  }
+  return true;
+}
+
+}  // namespace mavis::coslam::internal

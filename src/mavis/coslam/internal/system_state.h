@@ -1,0 +1,141 @@
+#pragma once
+
+// The state CoSlamSystem's stages share (mavis::coslam::internal; no other module includes it):
+// per camera the current features, the track records (map-point association and the recent
+// observations with the camera pose then), pose and state; the shared map; the frame records
+// bundle adjustment works on. Each stage is a function over this state, in its own file.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "mavis/cameras/camera_model.h"
+#include "mavis/coslam/camera_grouping.h"
+#include "mavis/coslam/co_slam_frame.h"
+#include "mavis/coslam/co_slam_options.h"
+#include "mavis/coslam/dynamic_point_check.h"
+#include "mavis/coslam/map_point_state.h"
+#include "mavis/coslam/reprojection_check.h"
+#include "mavis/coslam/target_estimator.h"
+#include "mavis/geometry/bundle_adjustment.h"
+#include "mavis/geometry/se3.h"
+
+namespace mavis::coslam::internal {
+
+struct TrackRecord {
+  PointId point = kInvalidPointId;
+  std::deque<TrackObservation> history;  // this camera's posed observations, oldest first
+  int feature_index = -1;                // into the camera's current features; -1: not now
+};
+
+struct CameraSlot {
+  std::shared_ptr<const CameraModel> model;
+  double focal_px = 1.0;
+  CameraState state = CameraState::kInitialising;
+  std::string reason = "waiting for initialisation";
+
+  bool has_data = false;  // at this step
+  CameraFeatures features;
+  std::vector<Eigen::Vector2d> xn;  // per feature, z = 1 plane (NaN: cannot unproject)
+  std::vector<char> xn_ok;
+  std::unordered_map<FeatureTrackId, TrackRecord> tracks;
+
+  bool pose_valid = false;  // at this step
+  SE3d T_world_cam;
+  bool has_previous = false;
+  SE3d T_world_cam_previous;  // at the last step with a pose
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  int failed_frames = 0;
+  int frames_without_data = 0;
+  std::optional<SE3d> start_pose;  // SetKnownStartPoses: applies to the first step
+  std::optional<SE3d> known_pose;  // T_world_cam known at this step
+  int group_id = -1;
+  CameraHealth health;
+
+  // Features of this step associated with static points that passed the pose gate.
+  std::vector<std::pair<PointId, int>> static_inliers;  // (point, feature index)
+};
+
+struct MapPoint {
+  PointId id = kInvalidPointId;
+  PointEstimate estimate;
+  MapPointStateMachine machine;
+  std::deque<TrackObservation> history;  // all cameras, oldest first
+  cv::Mat descriptor;                    // 1 x 32 CV_8U, or empty
+  std::int64_t birth_frame = 0;
+  std::int64_t last_seen_frame = 0;
+  bool has_dynamic_position = false;
+  Eigen::Vector3d previous_dynamic_position = Eigen::Vector3d::Zero();
+
+  // This step.
+  std::vector<int> seen_cameras;
+  std::vector<Eigen::Vector2d> seen_uv;
+  bool pose_outlier = false;
+  bool dynamic_now = false;  // triangulated from >= 2 cameras at this step
+  int num_cameras_now = 0;
+};
+
+// The static inlier observations of one step, for bundle adjustment.
+struct FrameRecord {
+  std::int64_t frame = 0;
+  std::vector<char> pose_valid;
+  std::vector<SE3d> T_world_cam;
+  std::vector<std::vector<std::pair<PointId, Eigen::Vector2d>>> observations;  // per camera: xn
+};
+
+struct SystemState {
+  CoSlamOptions options;
+  std::vector<CameraSlot> cameras;
+  std::vector<const CameraModel*> camera_ptrs;
+
+  std::map<PointId, MapPoint> points;
+  PointId next_point_id = 1;
+
+  std::int64_t frame = -1;
+  Timestamp t_ns = 0;
+  bool has_time = false;
+  bool initialised = false;
+  std::int64_t last_merge_frame = -1'000'000;
+
+  std::deque<FrameRecord> records;
+  CameraGrouper grouper;
+  CameraGroupingResult groups;
+  TargetEstimator target;
+
+  SystemState(const CoSlamOptions& o) : options(o), grouper(o.grouping), target(o.target) {}
+
+  bool after_merge() const { return frame - last_merge_frame < options.after_merge_frames; }
+  int num_cameras() const { return static_cast<int>(cameras.size()); }
+  MapPoint* FindPoint(PointId id) {
+    auto it = points.find(id);
+    return it == points.end() ? nullptr : &it->second;
+  }
+  PointId AddPoint(const PointEstimate& estimate, MapPointState state);
+  // Removes the point and every association to it.
+  void ErasePoint(PointId id);
+  // Cuts the track associations to points no longer in the map (after erasing many).
+  void DropDanglingAssociations();
+};
+
+// Appends to a history and drops observations older than keep_frames before `frame`.
+void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation& obs,
+                   int keep_frames);
+
+// Stages, in the order CoSlamSystem runs them.
+bool TryInitialise(SystemState* s, std::string* reason);          // initialiser.cc
+void EstimatePoses(SystemState* s);                               // pose_stage.cc
+void RecordObservations(SystemState* s);                          // pose_stage.cc
+void EstimateInterCameraPoses(SystemState* s);                    // bundle_stage.cc
+void ClassifyPoints(SystemState* s, MapCounts* counts);           // classify_stage.cc
+void MapNewPoints(SystemState* s, MapCounts* counts);             // mapping_stage.cc
+std::optional<BundleReport> RunBundleAdjustment(SystemState* s);  // bundle_stage.cc
+
+}  // namespace mavis::coslam::internal
