@@ -95,9 +95,10 @@ def load(path):
 
 def tum(path):
     try:
-        return np.atleast_2d(np.loadtxt(path, comments="#"))
+        a = np.atleast_2d(np.loadtxt(path, comments="#"))
     except (OSError, ValueError):
         return np.zeros((0, 8))
+    return a if a.shape[-1] == 8 else np.zeros((0, 8))  # an empty file: no pose
 
 def quat_to_matrix(q):
     w, x, y, z = q
@@ -119,8 +120,18 @@ for level in levels:
                      ate_pct=fe.get("ate_percent_of_path", float("nan")),
                      init_s=run.get("init_after_motion_s", float("nan")),
                      lost=run.get("lost_frames", -1), to_end=run.get("tracked_to_end", False),
+                     maps=run.get("maps", 1),
                      kfs=run.get("keyframes", 0), ms=run["timings"].get("total", {}).get(
                          "median_ms", float("nan")))
+        gt_run = tum(f"{d}/run/groundtruth.tum")
+        if run and run.get("initialised") and len(gt_run):
+            # The motion start of metrics.json is the first 2 cm (or 2 deg) from the start, which
+            # the shake of the "low" flights reaches before the path starts; this one is the
+            # first 5 cm of travel.
+            travel = np.linalg.norm(gt_run[:, 1:4] - gt_run[0, 1:4], axis=1)
+            if (travel > 0.05).any():
+                start_s = gt_run[np.argmax(travel > 0.05), 0] - gt_run[0, 0]
+                r.update(init5_s=run["init_s"] - start_s)
         if bo and bo["blackouts"]:
             b = bo["blackouts"][0]
             r.update(bo_ok=b["recovered"] and b["relocalised"] and b["recovery_s"] <= 1.0,
@@ -142,14 +153,15 @@ for level in levels:
                      reloc_s=first, reloc_err_m=err)
         rows.append(r)
 
-keys = ["level", "seed", "path_m", "ate_m", "ate_pct", "init_s", "lost", "to_end", "kfs", "ms",
-        "bo_ok", "bo_s", "reloc_ok", "reloc_s", "reloc_err_m"]
+keys = ["level", "seed", "path_m", "ate_m", "ate_pct", "init_s", "init5_s", "lost", "maps",
+        "to_end", "kfs", "ms", "bo_ok", "bo_s", "reloc_ok", "reloc_s", "reloc_err_m"]
 with open(f"{out}/sweep.csv", "w") as f:
     f.write(",".join(keys) + "\n")
     for r in rows:
         f.write(",".join(str(r.get(k, "")) for k in keys) + "\n")
 fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)
-print("| level | seed | path m | ATE m | ATE % | init s after motion | lost frames | to end | "
+print("| level | seed | path m | ATE m | ATE % | init s after motion | init s after 5 cm | "
+      "lost frames | maps | to end | "
       "keyframes | ms/frame | blackout ok | reloc after s | revisit ok | revisit reloc s | "
       "revisit error m |")
 print("|" + "---|" * len(keys))

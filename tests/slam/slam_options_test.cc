@@ -21,6 +21,13 @@ TEST(SlamOptions, NamesTheBadOption) {
   o.init_min_parallax_deg = 0.0;
   EXPECT_THAT([&] { o.Check(); },
               ThrowsMessage<InvalidOptions>(HasSubstr("init_min_parallax_deg")));
+  o = SlamOptions{};
+  o.reloc_min_pnp_inliers = o.reloc_min_matches + 1;  // would accept what it should verify
+  EXPECT_THAT([&] { o.Check(); },
+              ThrowsMessage<InvalidOptions>(HasSubstr("reloc_min_pnp_inliers")));
+  o = SlamOptions{};
+  o.reinit_after_lost_s = -1.0;
+  EXPECT_THAT([&] { o.Check(); }, ThrowsMessage<InvalidOptions>(HasSubstr("reinit_after_lost_s")));
 }
 
 }  // namespace

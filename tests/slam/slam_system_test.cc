@@ -272,6 +272,100 @@ TEST(SlamSystem, LostOnBlankFramesThenRelocalised) {
   EXPECT_LT(acc.ate_rmse_m, 0.02 * acc.path_length_m);
 }
 
+// The camera flies on into a room the map has never seen (another texture): relocalisation
+// cannot succeed there, so after reinit_after_lost_s of such (usable) images the map is given
+// up, the frame says so, and a new map is initialised whose poses carry the next map index.
+TEST(SlamSystem, GivesUpAMapThatCannotBeRelocalisedAndStartsANewOne) {
+  const auto camera = MakeCamera(320, 240);
+  SlamOptions options = SingleThread();
+  options.reinit_after_lost_s = 1.0;
+  SlamSystem slam(camera, options);
+  const SyntheticRoom other(/*seed=*/77);
+  const auto traj = testing::SweepTrajectory(12.0);
+  std::vector<FrameResult> results;
+  for (int i = 0; i < static_cast<int>(traj.size()); ++i) {
+    const cv::Mat image = i < 100 ? Room().Render(*camera, traj[i].T_world_cam)
+                                  : other.Render(*camera, traj[i].T_world_cam);
+    results.push_back(slam.ProcessFrame(traj[i].t_ns, image));
+  }
+  int first_tracked = -1, lost = -1, given_up = -1, second_map = -1;
+  for (int i = 0; i < static_cast<int>(results.size()); ++i) {
+    const FrameResult& r = results[i];
+    if (first_tracked < 0 && r.pose_valid) first_tracked = i;
+    if (lost < 0 && i >= 100 && r.state == TrackingState::kLost) lost = i;
+    if (given_up < 0 && r.reason.find("given up") != std::string::npos) given_up = i;
+    if (second_map < 0 && r.pose_valid && r.map_index == 1) second_map = i;
+  }
+  ASSERT_GE(first_tracked, 0);
+  EXPECT_EQ(results[first_tracked].map_index, 0);
+  ASSERT_GE(lost, 100) << "the other room must not be tracked in the first map";
+  EXPECT_LE(lost, 103);
+  ASSERT_GT(given_up, lost) << results.back().reason;
+  // 1 s of usable images lost (20 frames), a frame or two of slack for the first ones.
+  EXPECT_GE(given_up - lost, 19);
+  EXPECT_LE(given_up - lost, 23);
+  EXPECT_EQ(results[given_up].state, TrackingState::kInitialising);
+  EXPECT_FALSE(results[given_up].pose_valid);
+  ASSERT_GT(second_map, given_up) << results.back().reason;
+  for (int i = lost; i < second_map; ++i) EXPECT_FALSE(results[i].pose_valid) << "frame " << i;
+  for (int i = second_map; i < static_cast<int>(results.size()); ++i) {
+    EXPECT_EQ(results[i].map_index, 1) << "frame " << i;
+  }
+  EXPECT_TRUE(results.back().pose_valid) << results.back().reason;
+  std::printf("given up at frame %d (%s), new map at frame %d\n", given_up,
+              results[given_up].reason.c_str(), second_map);
+}
+
+// Black frames are not images the map could be found in: however long they last, the map is
+// not given up, and it is relocalised into when the images return.
+TEST(SlamSystem, BlackFramesDoNotGiveUpTheMap) {
+  const auto camera = MakeCamera(320, 240);
+  SlamOptions options = SingleThread();
+  options.reinit_after_lost_s = 0.5;
+  SlamSystem slam(camera, options);
+  const auto traj = testing::SweepTrajectory(9.0);
+  const SlamRun run = RunSlam(&slam, *camera, traj, [](int i) { return i >= 100 && i < 120; });
+  for (const FrameResult& r : run.results) {
+    EXPECT_EQ(r.reason.find("given up"), std::string::npos) << r.reason;
+    EXPECT_EQ(r.map_index, 0);
+  }
+  const int reloc = FirstFrameIn(run, TrackingState::kRelocalised, 120);
+  ASSERT_GE(reloc, 120) << run.results[125].reason;
+  EXPECT_LE(reloc, 125);
+}
+
+// Few query corners (100 instead of 1000) and 32 inliers required, after a blackout during a
+// faster part of the flight: one keyframe's descriptors give 30-40 matches, so PnP alone is
+// borderline and weak PnPs (12-31 inliers) are handed to the verification by the candidate's
+// local map. That verification must never delay or break relocalisation: within 5 frames, no
+// later than PnP alone, with poses that agree with the truth. (Measured: both on frame 121; the
+// gain shows on the room flights, docs/slam.md.)
+TEST(SlamSystem, LocalMapVerificationRelocalisesNoLaterThanPnpAlone) {
+  const auto camera = MakeCamera(320, 240);
+  const auto traj = testing::SweepTrajectory(9.0, /*speed_scale=*/1.6);
+  auto blank = [](int i) { return i >= 100 && i < 120; };
+  std::vector<int> reloc_frame;
+  for (const bool verify : {false, true}) {
+    SlamOptions options = SingleThread();
+    options.reloc_max_features = 100;
+    options.reloc_min_matches = 32;
+    if (!verify) options.reloc_min_pnp_inliers = options.reloc_min_matches;
+    SlamSystem slam(camera, options);
+    const SlamRun run = RunSlam(&slam, *camera, traj, blank);
+    const int reloc = FirstFrameIn(run, TrackingState::kRelocalised, 120);
+    reloc_frame.push_back(reloc < 0 ? 1000 : reloc);
+    std::printf("verification %s: relocalised at frame %d (%s)\n", verify ? "on" : "off", reloc,
+                reloc >= 0 ? run.results[reloc].reason.c_str() : run.results.back().reason.c_str());
+    if (verify) {
+      ASSERT_GE(reloc, 120) << run.results[125].reason;
+      EXPECT_LE(reloc, 125);
+      const Accuracy acc = Evaluate(run);
+      EXPECT_LT(acc.ate_rmse_m, 0.02 * acc.path_length_m);
+    }
+  }
+  EXPECT_LE(reloc_frame[1], reloc_frame[0]);
+}
+
 TEST(SlamSystem, SavedMapRelocalisesASecondRun) {
   const auto camera = MakeCamera(320, 240);
   const auto traj = testing::SweepTrajectory(8.0);

@@ -88,6 +88,10 @@ void ComputeMetrics(const SlamRunOptions& options, double rate_hz, SlamRunResult
     if (f.state == TrackingState::kLost) ++m.num_lost_frames;
     if (f.state == TrackingState::kRelocalised) ++m.num_relocalisations;
     if (f.pose_valid) {
+      if (f.map_index + 1 > m.num_maps) {
+        m.num_maps = f.map_index + 1;
+        m.last_map_start_s = t_s;
+      }
       ++m.num_pose_frames;
       sum_inliers += f.health.num_inliers;
       sum_rms += f.health.reprojection_rms_px;
@@ -284,6 +288,7 @@ SlamRunResult RunSlamOnDataset(const fs::path& path, const SlamRunOptions& optio
   }
 
   r.frames.reserve(selected.size());
+  int last_map_index = 0;
   for (const std::size_t i : selected) {
     const SlamImageRef& ref = dataset.images[i];
     cv::Mat image = dataset.LoadImage(i);
@@ -298,7 +303,14 @@ SlamRunResult RunSlamOnDataset(const fs::path& path, const SlamRunOptions& optio
                        fmt::format("image {}: {}", ref.image.string(), e.what()));
     }
     r.black.push_back(black);
+    // A new map (a lost one given up): its poses are in another frame, so the trajectory
+    // restarts with it.
+    if (r.frames.back().pose_valid && !r.frame_trajectory.empty() &&
+        r.frames.back().map_index != last_map_index) {
+      r.frame_trajectory.clear();
+    }
     if (r.frames.back().pose_valid) {
+      last_map_index = r.frames.back().map_index;
       r.frame_trajectory.push_back({ref.t_ns, r.frames.back().T_map_cam});
     }
     if (progress) progress(ref.t_ns - r.start_ns, total_ns);

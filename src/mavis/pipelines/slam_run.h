@@ -99,7 +99,12 @@ struct SlamRunMetrics {
   bool tracked_to_end = false;  // the last frame has a pose
   int num_lost_frames = 0;      // kLost, black frames included
   int num_relocalisations = 0;  // kRelocalised frames
-  std::string last_reason;      // of the last frame without a pose, e.g. why it cannot initialise
+  // Maps the run built: more than one when a lost map was given up and a new one started.
+  // frames.tum and the errors then cover the last map only (the other maps' poses are in
+  // other frames); last_map_start_s says from when.
+  int num_maps = 0;
+  double last_map_start_s = -1.0;
+  std::string last_reason;  // of the last frame without a pose, e.g. why it cannot initialise
   int num_keyframes = 0;
   int num_map_points = 0;
 

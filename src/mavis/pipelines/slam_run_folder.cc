@@ -165,6 +165,8 @@ std::string SlamMetricsJson(const SlamRunResult& r) {
          {"tracked_to_end", m.tracked_to_end},
          {"lost_frames", m.num_lost_frames},
          {"relocalisations", m.num_relocalisations},
+         {"maps", m.num_maps},
+         {"last_map_start_s", m.last_map_start_s},
          {"last_reason", m.last_reason},
          {"keyframes", m.num_keyframes},
          {"map_points", m.num_map_points},

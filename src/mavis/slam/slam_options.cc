@@ -64,6 +64,10 @@ void SlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(reloc_min_matches, 4);
   MAVIS_CHECK_OPTION_GT(reloc_pnp_error_px, 0.0);
   MAVIS_CHECK_OPTION_GE(reloc_pnp_iterations, 1);
+  MAVIS_CHECK_OPTION_GE(reloc_min_pnp_inliers, 4);
+  MAVIS_CHECK_OPTION_LE(reloc_min_pnp_inliers, reloc_min_matches);
+  MAVIS_CHECK_OPTION_GE(reloc_local_keyframes, 0);
+  MAVIS_CHECK_OPTION_GE(reinit_after_lost_s, 0.0);
 }
 
 }  // namespace mavis::slam

@@ -113,13 +113,26 @@ struct SlamOptions {
   // Relocalisation
   int thumbnail_width_px = 100;
   double max_thumbnail_cost = 55.0;  // RMS grey-level difference of the zero-mean thumbnails
-  int reloc_candidates = 3;          // best keyframes by thumbnail cost that are tried
-  int reloc_max_features = 1000;     // FAST corners described in the query image
+  // The best keyframes by thumbnail cost are tried, the most descriptor matches first (3 found
+  // the wrong part of the map for second flights 15 deg off the first flight's heading).
+  int reloc_candidates = 8;
+  int reloc_max_features = 1000;  // FAST corners described in the query image
   int reloc_fast_threshold = 20;
   double reloc_match_ratio = 0.8;  // Lowe's ratio on Hamming distances
   int reloc_min_matches = 30;
   double reloc_pnp_error_px = 5.0;
   int reloc_pnp_iterations = 100;
+  // A PnP with at least this many (but fewer than reloc_min_matches) inliers is verified by
+  // projecting the local map of the candidate (its reloc_local_keyframes most covisible
+  // keyframes) with its pose; reloc_min_matches inliers after that accept it (ORB-SLAM: 10
+  // and 50). Set it to reloc_min_matches to switch the verification off.
+  int reloc_min_pnp_inliers = 12;
+  int reloc_local_keyframes = 8;
+  // A map that cannot be relocalised into (the camera has flown where the map never was) is
+  // given up after this long lost on images with enough corners (blank or black frames do not
+  // count): the map is discarded and a new one initialised, and the frames say so. A loaded
+  // map (LoadMap) is never given up. 0 = never.
+  double reinit_after_lost_s = 3.0;
 
   std::uint64_t seed = 1;
   void Check() const;  // InvalidOptions naming the option that is out of range

@@ -96,6 +96,7 @@ struct SlamSystem::Impl {
   void Relocalise(Timestamp t_ns, const cv::Mat& image, FrameResult* result);
   int RefindPoints(const cv::Mat& image, const SE3d& T_cam_map);
   void DeclareLost(const std::string& reason, FrameResult* result);
+  void GiveUpMap(const std::string& why, FrameResult* result);
   KeyframeId InsertKeyframe(Timestamp t_ns, const cv::Mat& image, const SE3d& T_map_cam);
   void HandOver(KeyframeId id, FrameResult* result);
   void MapKeyframe(KeyframeId id);
@@ -131,6 +132,11 @@ struct SlamSystem::Impl {
   bool map_loaded = false;
   int reloc_attempts = 0;
   int frames_since_detect = 0;
+  Timestamp frame_dt_ns = 0;  // since the previous frame
+  // Maps built (initialised or loaded); the current one has index maps_started - 1.
+  int maps_started = 0;
+  // Time lost on images with enough corners to relocalise with (reinit_after_lost_s).
+  double lost_usable_s = 0.0;
 
   // The map, shared with the mapping thread.
   mutable std::mutex map_mutex;
@@ -169,6 +175,7 @@ void SlamSystem::Impl::CheckInput(Timestamp t_ns, const cv::Mat& image) const {
 FrameResult SlamSystem::Impl::Process(Timestamp t_ns, const cv::Mat& image) {
   CheckInput(t_ns, image);
   const auto start = Clock::now();
+  frame_dt_ns = has_time ? t_ns - last_t_ns : 0;
   has_time = true;
   last_t_ns = t_ns;
   FrameResult result;
@@ -191,6 +198,7 @@ FrameResult SlamSystem::Impl::Process(Timestamp t_ns, const cv::Mat& image) {
     result.health.num_map_points = map.NumGoodPoints();
   }
   result.health.num_tracks = static_cast<int>(tracks.tracks().size());
+  result.map_index = std::max(0, maps_started - 1);
   ++frame_index;
   result.timings.total_ms = MsSince(start);
   return result;
@@ -320,6 +328,7 @@ void SlamSystem::Impl::BuildInitialMap(Timestamp t_ns, const cv::Mat& image,
     initializer.Reset();
     return;
   }
+  ++maps_started;
   RecomputeBaselines();
   ResetTrackingState();
   SetPose(ref.t_ns, SE3d());
@@ -418,7 +427,30 @@ void SlamSystem::Impl::DeclareLost(const std::string& reason, FrameResult* resul
   state = TrackingState::kLost;
   result->state = TrackingState::kLost;
   result->reason = reason;
+  lost_usable_s = 0.0;
   spdlog::debug("slam: lost: {}", reason);
+}
+
+void SlamSystem::Impl::GiveUpMap(const std::string& why, FrameResult* result) {
+  Flush();
+  int num_keyframes = 0;
+  {
+    std::lock_guard<std::mutex> lock(map_mutex);
+    num_keyframes = static_cast<int>(map.keyframes.size());
+    map.Clear();
+  }
+  tracks.Clear();
+  initializer.Reset();
+  ResetTrackingState();
+  frames_since_detect = 0;
+  state = TrackingState::kInitialising;
+  result->state = TrackingState::kInitialising;
+  result->reason = fmt::format(
+      "map of {} keyframes given up after {:.1f} s lost on usable images ({}): initialising a "
+      "new map",
+      num_keyframes, lost_usable_s, why);
+  spdlog::warn("slam: {}", result->reason);
+  lost_usable_s = 0.0;
 }
 
 void SlamSystem::Impl::Track(Timestamp t_ns, const cv::Mat& image, FrameResult* result) {
@@ -709,15 +741,17 @@ void SlamSystem::Impl::Relocalise(Timestamp t_ns, const cv::Mat& image, FrameRes
     std::lock_guard<std::mutex> lock(map_mutex);
     candidates = relocalizer.SelectCandidates(map, thumbnail, &why);
   }
-  if (candidates.empty()) {
-    result->reason = "lost: " + why;
-    result->timings.relocalise_ms = MsSince(start);
-    return;
-  }
   const internal::RelocResult reloc = relocalizer.Relocalise(image, candidates, reloc_attempts++);
   if (!reloc.success) {
-    result->reason = "lost: " + reloc.reason;
+    const std::string reason = candidates.empty() && reloc.image_usable ? why : reloc.reason;
+    result->reason = "lost: " + reason;
     result->timings.relocalise_ms = MsSince(start);
+    // Black or blank frames do not count: the camera may come back to the mapped view.
+    if (reloc.image_usable) lost_usable_s += ToSeconds(frame_dt_ns);
+    if (!map_loaded && options.reinit_after_lost_s > 0.0 &&
+        lost_usable_s >= options.reinit_after_lost_s) {
+      GiveUpMap(reason, result);
+    }
     return;
   }
   tracks.Clear();
@@ -815,6 +849,8 @@ void SlamSystem::LoadMap(std::istream& in) {
   impl_->initializer.Reset();
   impl_->ResetTrackingState();
   impl_->map_loaded = true;
+  impl_->maps_started = 1;
+  impl_->lost_usable_s = 0.0;
   impl_->state = TrackingState::kLost;
 }
 

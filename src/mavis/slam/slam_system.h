@@ -71,6 +71,10 @@ struct FrameResult {
   bool pose_valid = false;
   SE3d T_map_cam;
   bool is_keyframe = false;
+  // Which map T_map_cam is in: 0 for the first (or a loaded) map, one more for each map started
+  // after a lost map was given up (SlamOptions::reinit_after_lost_s) or a young one discarded.
+  // Poses of different maps are in different frames and scales.
+  int map_index = 0;
   FrameHealth health;
   StageTimings timings;
 };
