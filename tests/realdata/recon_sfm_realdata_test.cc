@@ -79,7 +79,10 @@ TEST(ReconRealData, TempleSparseRingRegistersAllViews) {
 // matches, 0012-0013-0014 with 31 and 19) leave the views between them with 0-2 model points
 // when their turn comes, too few to fix the scale of a two-view pose. A second model grows over
 // 0007-0013 but shares only the view 0013 and at most one track with the first, so its scale
-// cannot be checked and the merge is refused (SfmOptions::max_merged_models).
+// cannot be checked and the merge is refused (SfmOptions::max_merged_models). Guided matching
+// along the epipolar lines (MatchingOptions::guided_rounds) multiplies the weak links' matches,
+// but about half of the added ones are wrong there and the result depends on its settings
+// (7-16 of 16, rotations up to 17 deg off), so it stays off and this case disabled.
 TEST(ReconRealData, DISABLED_DinoSparseRingRegistersAllViews) {
   Check({"middlebury_dinoSparseRing", 0, 16, 0.004, 0.5, 8.0});
 }

@@ -143,5 +143,79 @@ TEST(VerifyMatches, RejectsRandomMatchesWithAReason) {
                                                ::testing::HasSubstr("no essential matrix")));
 }
 
+// Repeated texture: every scene point shares its descriptor with a twin elsewhere in the scene,
+// so the global ratio test rejects nearly all true matches; within the epipolar band of the
+// geometry that a few verified matches give, the twin is almost never a candidate.
+TEST(GuideMatches, RecoversMatchesTheGlobalRatioTestRejects) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 2;
+  so.arc_deg = 20.0;
+  so.seed = 21;
+  const testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  Rng rng(22);
+  const int num_points = static_cast<int>(scene.points_world.size());
+  const cv::Mat base = RandomDescriptors(rng, (num_points + 1) / 2);
+  ImageFeatures f[2];
+  for (int i = 0; i < 2; ++i) {
+    f[i].uv_px = scene.problem.images[i].uv_px;
+    const cv::Mat clutter = RandomDescriptors(rng, f[i].size());
+    f[i].descriptors.create(f[i].size(), 128, CV_32F);
+    for (int k = 0; k < f[i].size(); ++k) {
+      const int point = scene.point_of_feature[i][k];
+      cv::Mat row = f[i].descriptors.row(k);
+      if (point < 0) {
+        clutter.row(k).copyTo(row);
+        continue;
+      }
+      base.row(point / 2).copyTo(row);
+      for (int d = 0; d < 128; ++d) row.at<float>(d) += static_cast<float>(rng.Gaussian(0, 0.004));
+      row /= cv::norm(row);
+    }
+  }
+  // The true correspondences, and a verified pair of the first 20 of them.
+  std::vector<int> truth(f[0].size(), -1);
+  for (int k = 0; k < f[1].size(); ++k) {
+    const int point = scene.point_of_feature[1][k];
+    if (point < 0) continue;
+    for (int j = 0; j < f[0].size(); ++j) {
+      if (scene.point_of_feature[0][j] == point) truth[j] = k;
+    }
+  }
+  const int num_true =
+      static_cast<int>(std::count_if(truth.begin(), truth.end(), [](int k) { return k >= 0; }));
+  ASSERT_GT(num_true, 200);
+  const auto count_correct = [&](const std::vector<FeatureMatch>& matches) {
+    int correct = 0;
+    for (const FeatureMatch& m : matches) correct += truth[m.feature1] == m.feature2;
+    return correct;
+  };
+  MatchingOptions options;
+  options.guided_rounds = 2;
+  const std::vector<FeatureMatch> global =
+      MatchDescriptors(f[0].descriptors, f[1].descriptors, options);
+  EXPECT_LT(count_correct(global), 0.2 * num_true);
+
+  ImagePairMatches pair;
+  pair.image1 = 0;
+  pair.image2 = 1;
+  pair.verified = true;
+  for (int j = 0; j < f[0].size() && pair.inliers.size() < 20; ++j) {
+    if (truth[j] >= 0) pair.inliers.push_back({j, truth[j]});
+  }
+  const SparseCamera& camera = scene.problem.cameras[0];
+  GuideMatches(camera, camera, f[0], f[1], options, &pair);
+  const int correct = count_correct(pair.inliers);
+  EXPECT_GE(correct, 0.9 * num_true);
+  // A twin on the band of its point's epipolar line, closer in descriptor than the truth.
+  EXPECT_LE(static_cast<int>(pair.inliers.size()) - correct, 0.03 * num_true);
+
+  MatchingOptions off = options;
+  off.guided_rounds = 0;
+  ImagePairMatches unchanged = pair;
+  unchanged.inliers.resize(20);
+  GuideMatches(camera, camera, f[0], f[1], off, &unchanged);
+  EXPECT_EQ(unchanged.inliers.size(), 20u);
+}
+
 }  // namespace
 }  // namespace mavis::recon

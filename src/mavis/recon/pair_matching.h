@@ -3,7 +3,11 @@
 // Pair matching for structure from motion: which image pairs to match (all pairs, or a sliding
 // window over the image order for video and rings), descriptor matching (nearest neighbour with
 // Lowe's ratio test and a mutual check) and geometric verification of each pair by RANSAC on the
-// essential matrix (calibrated cameras) or the fundamental matrix (unknown intrinsics).
+// essential matrix (calibrated cameras) or the fundamental matrix (unknown intrinsics),
+// optionally followed by guided matching of each verified pair: all features re-matched within
+// the epipolar band of the pair's geometry, where the ratio test compares only the few
+// candidates on the band (repeated or weak texture, where the global ratio test rejects true
+// matches).
 
 #include <cstdint>
 #include <functional>
@@ -35,6 +39,24 @@ struct MatchingOptions {
   double min_inlier_ratio = 0.15;  // of the putative matches
   int max_ransac_iterations = 2000;
   std::uint64_t seed = 1;
+
+  // Guided matching of verified pairs (kEssential), off by default: nearest neighbour among the
+  // features of the other image within guided_max_error_px (Sampson) of the epipolar line, in
+  // front of both cameras and within the depth range of the verified matches, with the ratio
+  // test against the second nearest on that band, the distance bound and the mutual check; the
+  // geometry is refitted and the matching repeated guided_rounds times (0: off). On
+  // dinoSparseRing it doubles the matches of the weak links but about half of the added ones
+  // are wrong (the geometry of a 16-match pair is too loose), and the models get worse
+  // (docs/recon.md, "Known gap").
+  int guided_rounds = 0;
+  double guided_max_error_px = 2.0;
+  double guided_max_ratio = 0.8;
+  double guided_max_distance = 0.7;
+  // Candidates must triangulate within the depth range of the verified matches (10th to 90th
+  // percentile in each camera) widened by this fraction of it on each side; <= 0: no bound.
+  double guided_depth_margin = 0.5;
+  // Only pairs with fewer verified matches are guided (the weak links); 0: all.
+  int guided_max_inliers = 0;
 
   int num_threads = 2;  // pairs in parallel; the result does not depend on it
 
@@ -70,6 +92,13 @@ ImagePairMatches VerifyMatches(int image1, int image2, const SparseCamera& camer
                                const ImageFeatures& features2,
                                const std::vector<FeatureMatch>& putative,
                                const MatchingOptions& options);
+
+// Guided matching of a verified pair (see MatchingOptions::guided_rounds): replaces the pair's
+// inliers by the matches within the epipolar band of its refitted geometry when that finds more.
+// Only for kEssential; a pair that is not verified is returned unchanged.
+void GuideMatches(const SparseCamera& camera1, const SparseCamera& camera2,
+                  const ImageFeatures& features1, const ImageFeatures& features2,
+                  const MatchingOptions& options, ImagePairMatches* pair);
 
 // Matches and verifies the selected pairs; cameras[image_camera[i]] is image i's camera. Returns
 // every selected pair (verified or not) in SelectPairs order.
