@@ -6,3 +6,12 @@ if(TARGET mavis::coslam AND TARGET mavis::sim)
     DEPS mavis::coslam mavis::sim
     LABELS e2e)
 endif()
+# The target-following loop (owner: follow): two robots orbit the arena's target on CoSLAM
+# estimates (scenarios/arena_orbit.yaml, 30 s), and a stopped camera; labelled e2e.
+if(TARGET mavis::pipelines AND TARGET mavis::coslam AND TARGET mavis::control)
+  mavis_add_test(e2e_follow_test
+    SRCS ${CMAKE_CURRENT_LIST_DIR}/follow_e2e_test.cc
+    DEPS mavis::pipelines
+    LABELS e2e)
+  target_compile_definitions(e2e_follow_test PRIVATE MAVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
