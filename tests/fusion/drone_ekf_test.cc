@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -293,6 +294,44 @@ TEST(DroneEkf, RecoversTheMapScaleAndFrame) {
   const Sim3d S = e.S_world_map();
   EXPECT_LT((S.translation() - sc.S_world_map.translation()).norm(), 0.05);
   EXPECT_LT((S.rotation().inverse() * sc.S_world_map.rotation()).Log().norm(), 0.02);
+}
+
+// Navdata whose velocity reads 3 cm/s high in x until the first SLAM pose at 8 s: the dead
+// reckoning drifts ~0.2 m. Attached at the current estimate, the map carries that drift for
+// good; anchored at 1 s (the estimate and the SLAM position of that instant), it does not.
+TEST(DroneEkf, AnAnchoredMapDoesNotInheritTheDeadReckoningDrift) {
+  const DroneEkfOptions o;
+  Scenario sc;
+  sc.duration_s = 14.0;
+  sc.initial_scale = 2.0;  // the true scale: only the offset is at stake
+  sc.initial_scale_sigma = 0.02;
+  const Flight f = MakeFlight(o, sc);
+  const Timestamp first_pose_ns = FromSeconds(8.0), anchor_ns = FromSeconds(1.0);
+  const auto run = [&](bool anchored) {
+    DroneEkf ekf = StartFilter(o, DelayPlan::kReplay, f);
+    std::optional<MapAnchor> anchor;
+    for (Event e : f.events) {
+      if (e.kind == 1 && e.t_ns < first_pose_ns) e.navdata.v_body.x() += 0.03;
+      if (e.kind == 2 && e.t_ns < first_pose_ns) continue;
+      if (anchored && !anchor && e.arrival_ns >= anchor_ns) {
+        const Eigen::Vector3d p_true = f.truth_ms[e.arrival_ns / kMs].head<3>();
+        anchor = MapAnchor{.p_world = ekf.Estimate(e.arrival_ns).p_world(),
+                           .p_map = sc.S_world_map.inverse() * p_true,
+                           .sigma_m = 0.02};
+      }
+      if (e.kind == 2 && !ekf.scale_known()) {
+        EXPECT_EQ(ekf.InitialiseScale(sc.initial_scale, sc.initial_scale_sigma, anchor),
+                  FilterStatus::kAccepted);
+      }
+      Feed(ekf, e, sc, false);
+    }
+    const Timestamp end = FromSeconds(sc.duration_s);
+    return (ekf.Estimate(end).p_world() - f.truth_ms[end / kMs].head<3>()).norm();
+  };
+  const double free_error = run(false);
+  const double anchored_error = run(true);
+  EXPECT_GT(free_error, 0.1) << "the biased navdata should have drifted the dead reckoning";
+  EXPECT_LT(anchored_error, 0.04);
 }
 
 TEST(DroneEkf, NeesIsChiSquareOverMonteCarloRuns) {

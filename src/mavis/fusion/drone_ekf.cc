@@ -113,20 +113,24 @@ EkfPartResult UpdateHeight(DroneEkf::Core& c, double height_m, double sigma_m, d
 // Attaches the map frame at this pose: R0 from the current attitude, t so that the pose maps
 // onto the current position, dyaw_map = 0; their covariance follows from the current one and
 // the pose's noise (the linearised t = p - lambda Rz(dyaw) R0 p_map, dyaw = yaw error + noise).
-void AttachMap(DroneEkf::Core& c, const DroneEkf::Observation& o, bool gravity_aligned) {
+// With an anchor, t = p_anchor - lambda Rz(dyaw) R0 p_map_anchor instead: it does not depend on
+// the current position, only on the scale, the yaw and the anchor's own noise.
+void AttachMap(DroneEkf::Core& c, const DroneEkf::Observation& o, bool gravity_aligned,
+               const MapAnchor* anchor) {
   const SO3d R_world_body =
       RotationFromRollPitchYaw(c.x(ix::kRoll), c.x(ix::kPitch), c.x(ix::kYaw));
   const SO3d R_world_map = R_world_body * o.T_map_body.rotation().inverse();
   // A gravity-aligned map differs from the world by a yaw only: the tilt of the estimate at this
   // instant (its error included) must not become a permanent tilt of the map.
   c.R_w0_map = gravity_aligned ? SO3d::RotZ(RollPitchYawOf(R_world_map).z()) : R_world_map;
-  const Eigen::Vector3d q = c.R_w0_map * o.T_map_body.translation();
+  const Eigen::Vector3d q = c.R_w0_map * (anchor != nullptr ? anchor->p_map
+                                                             : o.T_map_body.translation());
   const double lambda = c.x(ix::kScale);
   const Eigen::Vector3d ez_q = Eigen::Vector3d::UnitZ().cross(q);
   Eigen::Matrix<double, kN, kN + 4> G = Eigen::Matrix<double, kN, kN + 4>::Zero();
   G.leftCols<kN>().setIdentity();
   G.block<4, kN>(ix::kMapT, 0).setZero();
-  G.block<3, 3>(ix::kMapT, ix::kP).setIdentity();
+  if (anchor == nullptr) G.block<3, 3>(ix::kMapT, ix::kP).setIdentity();
   G.block<3, 1>(ix::kMapT, ix::kScale) = -q;
   G.block<3, 1>(ix::kMapT, ix::kYaw) = -lambda * ez_q;
   G.block<3, 3>(ix::kMapT, kN).setIdentity() *= -1.0;
@@ -135,10 +139,11 @@ void AttachMap(DroneEkf::Core& c, const DroneEkf::Observation& o, bool gravity_a
   G(ix::kMapYaw, kN + 3) = 1.0;
   Eigen::Matrix<double, kN + 4, kN + 4> P_aug = Eigen::Matrix<double, kN + 4, kN + 4>::Zero();
   P_aug.topLeftCorner<kN, kN>() = c.P;
-  P_aug.block<3, 3>(kN, kN).diagonal().setConstant(o.slam_position_sigma_m *
-                                                   o.slam_position_sigma_m);
+  const double position_sigma = anchor != nullptr ? anchor->sigma_m : o.slam_position_sigma_m;
+  P_aug.block<3, 3>(kN, kN).diagonal().setConstant(position_sigma * position_sigma);
   P_aug(kN + 3, kN + 3) = o.slam_attitude_sigma * o.slam_attitude_sigma;
-  c.x.segment<3>(ix::kMapT) = c.x.segment<3>(ix::kP) - lambda * q;
+  c.x.segment<3>(ix::kMapT) =
+      (anchor != nullptr ? anchor->p_world : Eigen::Vector3d(c.x.segment<3>(ix::kP))) - lambda * q;
   c.x(ix::kMapYaw) = 0.0;
   c.P = G * P_aug * G.transpose();
   c.P = 0.5 * (c.P + c.P.transpose());
@@ -171,6 +176,21 @@ EkfPartResult UpdateSlam(DroneEkf::Core& c, const DroneEkf::Observation& o, doub
   Eigen::Matrix<double, 6, 1> r;
   r << sp * sp, sp * sp, sp * sp, sa * sa, sa * sa, sa * sa;
   return KalmanUpdate<6>(c, nu, H, r.asDiagonal().toDenseMatrix(), gate);
+}
+
+// Attaches the map; an anchored attachment then applies this pose ungated: what it corrects is
+// the dead reckoning's drift since the anchor, which the gate would call an outlier.
+EkfPartResult AttachMapAndUpdate(DroneEkf::Core& c, const DroneEkf::Observation& o,
+                                 bool gravity_aligned, const MapAnchor* anchor) {
+  AttachMap(c, o, gravity_aligned, anchor);
+  if (anchor == nullptr) return {FilterStatus::kAccepted, 6, 0.0};
+  // The dead reckoning's own covariance does not know how far it drifted (a velocity bias is not
+  // in the model), so its position is released: the pose, through the anchored map, sets it.
+  constexpr double kReleasedSigmaM = 1.0;
+  c.P.block<3, kN>(ix::kP, 0).setZero();
+  c.P.block<kN, 3>(0, ix::kP).setZero();
+  c.P.block<3, 3>(ix::kP, ix::kP).diagonal().setConstant(kReleasedSigmaM * kReleasedSigmaM);
+  return UpdateSlam(c, o, std::numeric_limits<double>::infinity());
 }
 
 // Strapdown derivative of the first 10 states on an IMU sample.
@@ -300,6 +320,7 @@ void DroneEkf::Initialise(Timestamp t_ns, const Eigen::Vector3d& p_world,
   latency_ = {};
   initialised_ = true;
   scale_known_ = false;
+  anchor_.reset();
   has_arrival_ = false;
   has_command_ = false;
   has_imu_ = false;
@@ -489,8 +510,8 @@ EkfUpdateResult DroneEkf::ApplyFirst(Core& c, const Observation& o, Event* recor
   }
   if (o.has_slam) {
     if (!c.map_attached) {
-      AttachMap(c, o, options_.slam_map_gravity_aligned);
-      r.slam = {FilterStatus::kAccepted, 6, 0.0};
+      r.slam = AttachMapAndUpdate(c, o, options_.slam_map_gravity_aligned,
+                                  anchor_ ? &*anchor_ : nullptr);
       r.map_attached = true;
       if (r.reason.empty()) r.reason = "map frame attached at this pose";
     } else {
@@ -515,7 +536,8 @@ void DroneEkf::Replay(Core& c, const Event& e) const {
   if (e.accepted[2]) UpdateHeight(c, e.obs.height_m, e.obs.height_sigma, inf);
   if (e.accepted[3]) {
     if (!c.map_attached) {
-      AttachMap(c, e.obs, options_.slam_map_gravity_aligned);
+      AttachMapAndUpdate(c, e.obs, options_.slam_map_gravity_aligned,
+                         anchor_ ? &*anchor_ : nullptr);
     } else {
       UpdateSlam(c, e.obs, inf);
     }
@@ -726,9 +748,14 @@ EkfUpdateResult DroneEkf::AddSlamPose(const SlamPoseMeasurement& pose) {
   return Process(pose.t_ns, pose.arrival_ns, o);
 }
 
-FilterStatus DroneEkf::InitialiseScale(double scale, double sigma) {
+FilterStatus DroneEkf::InitialiseScale(double scale, double sigma,
+                                       const std::optional<MapAnchor>& anchor) {
   if (!initialised_) return FilterStatus::kNotInitialised;
   if (!(std::isfinite(scale) && scale > 0.0) || !FiniteSigma(sigma)) {
+    return FilterStatus::kInvalidInput;
+  }
+  if (anchor && !(anchor->p_world.allFinite() && anchor->p_map.allFinite() &&
+                  FiniteSigma(anchor->sigma_m))) {
     return FilterStatus::kInvalidInput;
   }
   if (core_.map_attached || base_.map_attached) return FilterStatus::kInvalidInput;
@@ -744,6 +771,7 @@ FilterStatus DroneEkf::InitialiseScale(double scale, double sigma) {
   set(base_);
   for (Event& e : history_) set(e.after);
   scale_known_ = true;
+  anchor_ = anchor;
   scale_ = scale;
   scale_sigma_ = sigma;
   return FilterStatus::kAccepted;

@@ -48,6 +48,7 @@
 
 #include <array>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,14 @@ DroneEkfOptions ArDrone2EkfOptions();
 
 // A pose of the body in the SLAM map (T_map_cam * T_cam_body), with the times of section
 // "Delays". Sigmas <= 0: the options' values.
+// A world position (m) and the SLAM body position in the map (map units) at the same earlier
+// instant, e.g. the mean of a rest period; sigma_m is the world position's 1-sigma per axis.
+struct MapAnchor {
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_map = Eigen::Vector3d::Zero();
+  double sigma_m = 0.02;
+};
+
 struct SlamPoseMeasurement {
   Timestamp t_ns = 0;        // frame (exposure) time
   Timestamp arrival_ns = 0;  // when the pose reached the filter
@@ -231,7 +240,12 @@ class DroneEkf {
 
   // The map scale (metres per map unit) and its 1-sigma, e.g. from ScaleEstimator. Only before
   // the map is attached; kInvalidInput for a non-positive or non-finite value, or after it.
-  FilterStatus InitialiseScale(double scale, double sigma);
+  // With an anchor (a world position and the SLAM position of the same instant, both earlier),
+  // the map is attached where the anchor puts it instead of at the current estimate: the
+  // navdata dead reckoning drifts between the anchor and the attachment, and attaching at the
+  // current estimate would freeze that drift into the map offset for good.
+  FilterStatus InitialiseScale(double scale, double sigma,
+                               const std::optional<MapAnchor>& anchor = std::nullopt);
 
   // The estimate at now_ns (predicted from the last state; plan C: dead-reckoned from the last
   // vision state). A time before the filter's state gives the state itself.
@@ -310,6 +324,7 @@ class DroneEkf {
   bool scale_known_ = false;
   double scale_ = 1.0;
   double scale_sigma_ = 0.0;
+  std::optional<MapAnchor> anchor_;  // from InitialiseScale
   Core core_;                  // plans A and B: current state; plan C: the vision state
   Core base_;                  // plan B: state before history_.front()
   std::deque<Event> history_;  // plan B: applied events by time

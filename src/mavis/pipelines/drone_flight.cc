@@ -179,6 +179,7 @@ void DroneInitOptions::Check() const {
   MAVIS_CHECK_OPTION_LE(snapshot_s, hold_s);
   MAVIS_CHECK_OPTION_GE(init_max_laps, 1);
   MAVIS_CHECK_OPTION_GE(min_relative_scale_sigma, 0.0);
+  MAVIS_CHECK_OPTION_GT(anchor_sigma_m, 0.0);
   if (!std::isfinite(sideways_m) || !std::isfinite(vertical_m) ||
       std::abs(sideways_m) + std::abs(vertical_m) < 0.1) {
     throw InvalidOptions(
@@ -198,6 +199,9 @@ fusion::DroneEkfOptions DroneFlightOptions::DefaultEkfOptions() {
 slam::SlamOptions DroneFlightOptions::DefaultSlamOptions() {
   slam::SlamOptions o;
   o.mapping_thread = false;  // deterministic in simulated time
+  // The EKF holds the Sim(3) of this one map: a fresh map would need a new attachment and scale,
+  // so the flight keeps relocalising into the map it has (it flies on navdata meanwhile).
+  o.reinit_after_lost_s = 0.0;
   return o;
 }
 
@@ -340,7 +344,14 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
           const double lambda = scale_estimator.scale();
           const double sigma =
               std::max(scale_estimator.scale_sigma(), io.min_relative_scale_sigma * lambda);
-          if (ekf.InitialiseScale(lambda, sigma) == fusion::FilterStatus::kAccepted) {
+          // The first rest snapshot anchors the map: its navdata position has drifted least.
+          std::optional<fusion::MapAnchor> anchor;
+          if (io.anchor_map && !snapshots.empty()) {
+            anchor = fusion::MapAnchor{.p_world = snapshots.front().p_world,
+                                       .p_map = snapshots.front().p_map,
+                                       .sigma_m = io.anchor_sigma_m};
+          }
+          if (ekf.InitialiseScale(lambda, sigma, anchor) == fusion::FilterStatus::kAccepted) {
             result.ml_scale = lambda;
             result.ml_scale_sigma = sigma;
             result.scale_init_ns = t;

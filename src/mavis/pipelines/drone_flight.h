@@ -69,8 +69,10 @@ struct DronePathOptions {
 
 struct DroneInitOptions {
   double hover_s = 2.0;     // still before moving: the SLAM's first keyframe
-  double sideways_m = 0.5;  // along body y (the image x): parallax for the second keyframe
-  double vertical_m = 0.4;  // up: a second direction for the scale pairs
+  // The navdata-integrated side of a rest displacement is good to about a centimetre, so longer
+  // legs give relatively better pairs (0.5 m x 0.4 m before; docs/drone_flight.md has the sweep).
+  double sideways_m = 0.8;  // along body y (the image x): parallax for the second keyframe
+  double vertical_m = 0.6;  // up: a second direction for the scale pairs
   double speed_mps = 0.3;   // along the manoeuvre's legs
   double hold_s = 1.2;      // still at every corner
   double snapshot_s = 0.6;  // the last part of each hold that is averaged into a snapshot
@@ -82,6 +84,10 @@ struct DroneInitOptions {
   static fusion::ScaleEstimatorOptions DefaultScaleOptions();
   // 1-sigma given to the EKF with the scale: the estimator's own, floored at this fraction.
   double min_relative_scale_sigma = 0.01;
+  // Attach the map where the first rest snapshot puts it (fusion::MapAnchor) rather than at the
+  // estimate after the manoeuvre, which carries ~20 s more of navdata dead-reckoning drift.
+  bool anchor_map = true;
+  double anchor_sigma_m = 0.02;  // the snapshot's navdata position, per axis
   void Check() const;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <fmt/format.h>
@@ -84,6 +85,12 @@ DroneFlightMetrics ComputeDroneFlightMetrics(const DroneFlightResult& result,
     const TimeWindow& w = options.camera_blackouts.front();
     blackout_end_ns = result.path_start_ns + FromSeconds(w.start_s + w.duration_s);
   }
+  // The scale the EKF is judged against is the map's scale over the part of the flight the
+  // scale columns look at (up to the landing): a monocular map drifts in scale, and the landing's
+  // frames near the floor would pull a whole-flight fit away from the scale the path was flown with.
+  const Timestamp truth_end_ns = result.landing_start_ns >= 0
+                                     ? result.landing_start_ns
+                                     : std::numeric_limits<Timestamp>::max();
   for (const DroneFrameRecord& f : result.frames) {
     if (!f.processed) continue;
     ++m.frames_processed;
@@ -94,7 +101,7 @@ DroneFlightMetrics ComputeDroneFlightMetrics(const DroneFlightResult& result,
     if (f.state == kRelocalised) ++m.relocalisations;
     if (f.pose_valid) {
       ++m.frames_tracked;
-      if (!f.black) {
+      if (!f.black && f.t_ns < truth_end_ns) {
         map_points.push_back(f.p_map_body);
         true_points.push_back(f.p_true);
       }

@@ -66,6 +66,15 @@ class Reader {
     }
     return value;
   }
+  bool Bool(const YAML::Node& map, const std::string& key, bool fallback) const {
+    const YAML::Node n = map[key];
+    if (!n) return fallback;
+    bool value = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value)) {
+      Fail(n, fmt::format("'{}' must be true or false", key));
+    }
+    return value;
+  }
   std::string String(const YAML::Node& map, const std::string& key,
                      const std::string& fallback) const {
     const YAML::Node n = map[key];
@@ -138,7 +147,8 @@ void ParsePath(const Reader& r, const YAML::Node& node, DronePathOptions* o) {
 void ParseInit(const Reader& r, const YAML::Node& node, DroneInitOptions* o) {
   r.CheckMap(node, "init",
              {"hover_s", "sideways_m", "vertical_m", "speed_mps", "hold_s", "snapshot_s",
-              "max_laps", "sigma_slam", "sigma_metric", "min_pairs", "min_relative_sigma"});
+              "max_laps", "sigma_slam", "sigma_metric", "min_pairs", "min_relative_sigma",
+              "anchor_map", "anchor_sigma_m"});
   o->hover_s = r.Positive(node, "hover_s", o->hover_s);
   o->sideways_m = r.Double(node, "sideways_m", o->sideways_m);
   o->vertical_m = r.Double(node, "vertical_m", o->vertical_m);
@@ -151,6 +161,8 @@ void ParseInit(const Reader& r, const YAML::Node& node, DroneInitOptions* o) {
   o->scale.min_pairs = r.Int(node, "min_pairs", o->scale.min_pairs);
   o->min_relative_scale_sigma =
       r.NonNegative(node, "min_relative_sigma", o->min_relative_scale_sigma);
+  o->anchor_map = r.Bool(node, "anchor_map", o->anchor_map);
+  o->anchor_sigma_m = r.Positive(node, "anchor_sigma_m", o->anchor_sigma_m);
   r.Checked(node, [&] { o->Check(); });
 }
 
