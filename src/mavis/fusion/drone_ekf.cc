@@ -123,8 +123,8 @@ void AttachMap(DroneEkf::Core& c, const DroneEkf::Observation& o, bool gravity_a
   // A gravity-aligned map differs from the world by a yaw only: the tilt of the estimate at this
   // instant (its error included) must not become a permanent tilt of the map.
   c.R_w0_map = gravity_aligned ? SO3d::RotZ(RollPitchYawOf(R_world_map).z()) : R_world_map;
-  const Eigen::Vector3d q = c.R_w0_map * (anchor != nullptr ? anchor->p_map
-                                                             : o.T_map_body.translation());
+  const Eigen::Vector3d q =
+      c.R_w0_map * (anchor != nullptr ? anchor->p_map : o.T_map_body.translation());
   const double lambda = c.x(ix::kScale);
   const Eigen::Vector3d ez_q = Eigen::Vector3d::UnitZ().cross(q);
   Eigen::Matrix<double, kN, kN + 4> G = Eigen::Matrix<double, kN, kN + 4>::Zero();
@@ -754,8 +754,8 @@ FilterStatus DroneEkf::InitialiseScale(double scale, double sigma,
   if (!(std::isfinite(scale) && scale > 0.0) || !FiniteSigma(sigma)) {
     return FilterStatus::kInvalidInput;
   }
-  if (anchor && !(anchor->p_world.allFinite() && anchor->p_map.allFinite() &&
-                  FiniteSigma(anchor->sigma_m))) {
+  if (anchor &&
+      !(anchor->p_world.allFinite() && anchor->p_map.allFinite() && FiniteSigma(anchor->sigma_m))) {
     return FilterStatus::kInvalidInput;
   }
   if (core_.map_attached || base_.map_attached) return FilterStatus::kInvalidInput;

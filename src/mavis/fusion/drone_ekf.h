@@ -325,11 +325,11 @@ class DroneEkf {
   double scale_ = 1.0;
   double scale_sigma_ = 0.0;
   std::optional<MapAnchor> anchor_;  // from InitialiseScale
-  Core core_;                  // plans A and B: current state; plan C: the vision state
-  Core base_;                  // plan B: state before history_.front()
-  std::deque<Event> history_;  // plan B: applied events by time
-  std::deque<Event> cache_;    // plan C: measurements after the vision state, by time
-  std::deque<Input> inputs_;   // by effective time
+  Core core_;                        // plans A and B: current state; plan C: the vision state
+  Core base_;                        // plan B: state before history_.front()
+  std::deque<Event> history_;        // plan B: applied events by time
+  std::deque<Event> cache_;          // plan C: measurements after the vision state, by time
+  std::deque<Input> inputs_;         // by effective time
   Timestamp last_arrival_ns_ = 0;
   bool has_arrival_ = false;
   Timestamp last_command_sent_ns_ = 0;

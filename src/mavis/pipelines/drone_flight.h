@@ -68,7 +68,7 @@ struct DronePathOptions {
 };
 
 struct DroneInitOptions {
-  double hover_s = 2.0;     // still before moving: the SLAM's first keyframe
+  double hover_s = 2.0;  // still before moving: the SLAM's first keyframe
   // The navdata-integrated side of a rest displacement is good to about a centimetre, so longer
   // legs give relatively better pairs (0.5 m x 0.4 m before; docs/drone_flight.md has the sweep).
   double sideways_m = 0.8;  // along body y (the image x): parallax for the second keyframe

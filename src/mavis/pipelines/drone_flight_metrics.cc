@@ -87,7 +87,8 @@ DroneFlightMetrics ComputeDroneFlightMetrics(const DroneFlightResult& result,
   }
   // The scale the EKF is judged against is the map's scale over the part of the flight the
   // scale columns look at (up to the landing): a monocular map drifts in scale, and the landing's
-  // frames near the floor would pull a whole-flight fit away from the scale the path was flown with.
+  // frames near the floor would pull a whole-flight fit away from the scale the path was flown
+  // with.
   const Timestamp truth_end_ns = result.landing_start_ns >= 0
                                      ? result.landing_start_ns
                                      : std::numeric_limits<Timestamp>::max();

@@ -35,8 +35,9 @@ struct DroneFlightMetrics {
   // Position NEES (3 dof, the EKF's diagonal position covariance) averaged over the path.
   double mean_position_nees = 0.0;
   // Scale (metres per map unit): the truth is the Sim(3) fit of every tracked SLAM body position
-  // up to the landing to the true positions; errors are relative (estimate / truth - 1). final_scale and the time
-  // to 2 % look at the flight up to the landing (the scale the path is flown with).
+  // up to the landing to the true positions; errors are relative (estimate / truth - 1).
+  // final_scale and the time to 2 % look at the flight up to the landing (the scale the path is
+  // flown with).
   double true_scale = 0.0;
   double ml_scale = 0.0;
   double ml_scale_error = 0.0;

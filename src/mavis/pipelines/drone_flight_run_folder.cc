@@ -55,8 +55,9 @@ std::string FramesCsv(const DroneFlightResult& r) {
 
 std::string ScaleCsv(const DroneFlightResult& r, const DroneFlightMetrics& m) {
   std::ostringstream out;
-  out << fmt::format("# true scale {:.6f} m per map unit (Sim(3) fit of the tracked frames up to the landing)\n",
-                     m.true_scale);
+  out << fmt::format(
+      "# true scale {:.6f} m per map unit (Sim(3) fit of the tracked frames up to the landing)\n",
+      m.true_scale);
   out << "# t [s],scale [m/unit],sigma [m/unit],relative error\n";
   for (const DroneFlightSample& s : r.samples) {
     if (s.scale <= 0.0) continue;
