@@ -23,13 +23,7 @@ PinholeCamera PinholeCamera::FromK(const Eigen::Matrix3d& K, int width, int heig
 }
 
 CameraParameters PinholeCamera::parameters() const {
-  CameraParameters p;
-  p.camera_model = "pinhole";
-  p.distortion_model = "none";
-  p.intrinsics.assign(intrinsics_.data(), intrinsics_.data() + 4);
-  p.width = width_;
-  p.height = height_;
-  return p;
+  return internal::PinholeParameters("none", intrinsics_, nullptr, width_, height_);
 }
 
 bool PinholeCamera::Project(const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv,
@@ -42,13 +36,7 @@ bool PinholeCamera::ProjectWithIntrinsicsJacobian(const Eigen::Vector3d& p_cam, 
                                                   IntrinsicsJacobian* J_uv_intrinsics) const {
   Eigen::Vector2d xn;
   if (!internal::NormalisePoint(p_cam, &xn, J_uv_p)) return false;
-  const double fu = intrinsics_[0];
-  const double fv = intrinsics_[1];
-  *uv << fu * xn.x() + intrinsics_[2], fv * xn.y() + intrinsics_[3];
-  if (J_uv_p != nullptr) {
-    J_uv_p->row(0) *= fu;
-    J_uv_p->row(1) *= fv;
-  }
+  internal::ApplyIntrinsics(intrinsics_, xn, uv, J_uv_p);
   if (J_uv_intrinsics != nullptr) {
     *J_uv_intrinsics << xn.x(), 0.0, 1.0, 0.0, 0.0, xn.y(), 0.0, 1.0;
   }
@@ -56,15 +44,10 @@ bool PinholeCamera::ProjectWithIntrinsicsJacobian(const Eigen::Vector3d& p_cam, 
 }
 
 bool PinholeCamera::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* p_cam_z1) const {
-  *p_cam_z1 << (uv.x() - intrinsics_[2]) / intrinsics_[0],
-      (uv.y() - intrinsics_[3]) / intrinsics_[1], 1.0;
+  *p_cam_z1 << internal::RemoveIntrinsics(intrinsics_, uv), 1.0;
   return p_cam_z1->allFinite();
 }
 
-Eigen::Matrix3d PinholeCamera::K() const {
-  Eigen::Matrix3d K;
-  K << intrinsics_[0], 0.0, intrinsics_[2], 0.0, intrinsics_[1], intrinsics_[3], 0.0, 0.0, 1.0;
-  return K;
-}
+Eigen::Matrix3d PinholeCamera::K() const { return internal::CameraMatrix(intrinsics_); }
 
 }  // namespace mavis

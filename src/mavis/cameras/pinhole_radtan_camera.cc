@@ -48,14 +48,7 @@ PinholeRadtanCamera::PinholeRadtanCamera(const Eigen::Vector4d& intrinsics,
 }
 
 CameraParameters PinholeRadtanCamera::parameters() const {
-  CameraParameters p;
-  p.camera_model = "pinhole";
-  p.distortion_model = "radtan";
-  p.intrinsics.assign(intrinsics_.data(), intrinsics_.data() + 4);
-  p.distortion.assign(distortion_.data(), distortion_.data() + 4);
-  p.width = width_;
-  p.height = height_;
-  return p;
+  return internal::PinholeParameters("radtan", intrinsics_, &distortion_, width_, height_);
 }
 
 bool PinholeRadtanCamera::Distort(const Eigen::Vector2d& xn, Eigen::Vector2d* xd,
@@ -126,20 +119,11 @@ bool PinholeRadtanCamera::ProjectWithIntrinsicsJacobian(const Eigen::Vector3d& p
                                                         Eigen::Matrix<double, 2, 3>* J_uv_p,
                                                         IntrinsicsJacobian* J_uv_intrinsics) const {
   Eigen::Vector2d xn;
-  Eigen::Matrix<double, 2, 3> J_xn_p;
-  if (!internal::NormalisePoint(p_cam, &xn, J_uv_p != nullptr ? &J_xn_p : nullptr)) return false;
   Eigen::Vector2d xd;
-  Eigen::Matrix2d J_xd_xn;
-  if (!Distort(xn, &xd, J_uv_p != nullptr ? &J_xd_xn : nullptr)) return false;
-  const double fu = intrinsics_[0];
-  const double fv = intrinsics_[1];
-  *uv << fu * xd.x() + intrinsics_[2], fv * xd.y() + intrinsics_[3];
-  if (J_uv_p != nullptr) {
-    *J_uv_p = J_xd_xn * J_xn_p;
-    J_uv_p->row(0) *= fu;
-    J_uv_p->row(1) *= fv;
-  }
+  if (!internal::ProjectDistorted(*this, intrinsics_, p_cam, uv, J_uv_p, &xn, &xd)) return false;
   if (J_uv_intrinsics != nullptr) {
+    const double fu = intrinsics_[0];
+    const double fv = intrinsics_[1];
     const double x = xn.x();
     const double y = xn.y();
     const double r2 = x * x + y * y;
@@ -152,18 +136,9 @@ bool PinholeRadtanCamera::ProjectWithIntrinsicsJacobian(const Eigen::Vector3d& p
 }
 
 bool PinholeRadtanCamera::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* p_cam_z1) const {
-  const Eigen::Vector2d xd((uv.x() - intrinsics_[2]) / intrinsics_[0],
-                           (uv.y() - intrinsics_[3]) / intrinsics_[1]);
-  Eigen::Vector2d xn;
-  if (!Undistort(xd, &xn)) return false;
-  *p_cam_z1 << xn, 1.0;
-  return true;
+  return internal::UnprojectDistorted(*this, intrinsics_, uv, p_cam_z1);
 }
 
-Eigen::Matrix3d PinholeRadtanCamera::K() const {
-  Eigen::Matrix3d K;
-  K << intrinsics_[0], 0.0, intrinsics_[2], 0.0, intrinsics_[1], intrinsics_[3], 0.0, 0.0, 1.0;
-  return K;
-}
+Eigen::Matrix3d PinholeRadtanCamera::K() const { return internal::CameraMatrix(intrinsics_); }
 
 }  // namespace mavis

@@ -28,15 +28,8 @@ struct PathPidOptions {
   void Check() const;
 };
 
-struct PathPidStep {
-  double output = 0.0;
-  double p = 0.0;
-  double i = 0.0;
-  double d = 0.0;
-  double feed_forward = 0.0;
-  bool saturated = false;
-  PidStatus status = PidStatus::kOk;
-};
+// The terms of one step are Pid's (d: the filtered derivative computed here).
+using PathPidStep = PidStep;
 
 class PathPid {
  public:

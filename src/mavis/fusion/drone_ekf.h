@@ -262,7 +262,8 @@ class DroneEkf {
   std::size_t history_size() const { return history_.size() + cache_.size(); }
   const DroneEkfOptions& options() const { return options_; }
 
-  // Internal state of one filter copy (public for the free functions of drone_ekf.cc).
+  // Internal state of one filter copy (public for the update functions of
+  // internal/drone_ekf_updates.h).
   struct Core {
     Timestamp t_ns = 0;
     EkfVector x = EkfVector::Zero();

@@ -145,9 +145,14 @@ void ReadDepthStream(const EurocSensorYaml& sensor, const fs::path& dir, IssueLo
   dataset.depth_cameras.push_back(std::move(stream));
 }
 
-template <typename Stream, typename Read>
-void ReadStream(const EurocSensorYaml& sensor, const fs::path& dir, IssueLog& log, const Read& read,
-                std::vector<Stream>& streams) {
+// A reader of one sample stream's data.csv (the overloads of euroc_csv.h that take the log).
+template <typename Stream>
+using CsvReader = std::vector<typename decltype(Stream::samples)::value_type> (*)(
+    const fs::path& csv, IssueLog& log, std::vector<std::int64_t>* lines);
+
+template <typename Stream>
+void ReadStream(const EurocSensorYaml& sensor, const fs::path& dir, IssueLog& log,
+                CsvReader<Stream> read, std::vector<Stream>& streams) {
   Stream stream;
   stream.name = sensor.name;
   stream.csv = dir / "data.csv";
@@ -260,27 +265,6 @@ ImageFrame EurocCameraStream::LoadFrame(std::size_t i, ImageReadMode mode) const
   return {.t_ns = frames.at(i).t_ns, .camera_index = camera_index, .image = LoadImage(i, mode)};
 }
 
-const EurocCameraStream* EurocDataset::FindCamera(std::string_view name) const {
-  for (const auto& c : cameras) {
-    if (c.name == name) return &c;
-  }
-  return nullptr;
-}
-
-const EurocImuStream* EurocDataset::FindImu(std::string_view name) const {
-  for (const auto& s : imus) {
-    if (s.name == name) return &s;
-  }
-  return nullptr;
-}
-
-const EurocGroundTruthStream* EurocDataset::FindGroundTruth(std::string_view name) const {
-  for (const auto& s : ground_truths) {
-    if (s.name == name) return &s;
-  }
-  return nullptr;
-}
-
 namespace {
 
 template <typename Stream>
@@ -292,6 +276,18 @@ const Stream* FindByName(const std::vector<Stream>& streams, std::string_view na
 }
 
 }  // namespace
+
+const EurocCameraStream* EurocDataset::FindCamera(std::string_view name) const {
+  return FindByName(cameras, name);
+}
+
+const EurocImuStream* EurocDataset::FindImu(std::string_view name) const {
+  return FindByName(imus, name);
+}
+
+const EurocGroundTruthStream* EurocDataset::FindGroundTruth(std::string_view name) const {
+  return FindByName(ground_truths, name);
+}
 
 const EurocRangeStream* EurocDataset::FindRange(std::string_view name) const {
   return FindByName(ranges, name);
@@ -378,52 +374,22 @@ EurocDataset ReadEurocDataset(const fs::path& path, const EurocReaderOptions& op
         ReadCameraStream(sensor, dir, options, position++, log, dataset);
         break;
       case EurocSensorKind::kImu:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocImuCsv(csv, l, lines);
-            },
-            dataset.imus);
+        ReadStream(sensor, dir, log, &ReadEurocImuCsv, dataset.imus);
         break;
       case EurocSensorKind::kPosition:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocPositionCsv(csv, l, lines);
-            },
-            dataset.positions);
+        ReadStream(sensor, dir, log, &ReadEurocPositionCsv, dataset.positions);
         break;
       case EurocSensorKind::kGroundTruth:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocGroundTruthCsv(csv, l, lines);
-            },
-            dataset.ground_truths);
+        ReadStream(sensor, dir, log, &ReadEurocGroundTruthCsv, dataset.ground_truths);
         break;
       case EurocSensorKind::kRange:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocRangeCsv(csv, l, lines);
-            },
-            dataset.ranges);
+        ReadStream(sensor, dir, log, &ReadEurocRangeCsv, dataset.ranges);
         break;
       case EurocSensorKind::kAltitude:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocAltitudeCsv(csv, l, lines);
-            },
-            dataset.altitudes);
+        ReadStream(sensor, dir, log, &ReadEurocAltitudeCsv, dataset.altitudes);
         break;
       case EurocSensorKind::kNavdata:
-        ReadStream(
-            sensor, dir, log,
-            [](const fs::path& csv, IssueLog& l, std::vector<std::int64_t>* lines) {
-              return ReadEurocNavdataCsv(csv, l, lines);
-            },
-            dataset.navdata);
+        ReadStream(sensor, dir, log, &ReadEurocNavdataCsv, dataset.navdata);
         break;
       case EurocSensorKind::kDepth:
         ReadDepthStream(sensor, dir, log, dataset);

@@ -15,6 +15,8 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/fusion/drone_model.h"
+#include "mavis/pipelines/internal/flight_loop.h"
+#include "mavis/sim/flight_controller.h"
 #include "mavis/sim/world.h"
 #include "mavis/slam/slam_system.h"
 
@@ -22,21 +24,10 @@ namespace mavis::pipelines {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double YawOf(const SO3d& R) {
-  const Eigen::Matrix3d m = R.matrix();
-  return std::atan2(m(1, 0), m(0, 0));
-}
-
-bool InWindows(const std::vector<TimeWindow>& windows, double t_s) {
-  return std::any_of(windows.begin(), windows.end(),
-                     [t_s](const TimeWindow& w) { return w.Contains(t_s); });
-}
+using internal::Clock;
+using internal::InAnyWindow;
+using internal::MillisecondsSince;
+using sim::YawOf;
 
 // One piece of the flight plan: a reference path flown from start_ns.
 struct Leg {
@@ -86,37 +77,9 @@ struct OpenSnapshot {
   int n = 0;
 };
 
-const sim::CameraMount& FindMount(const sim::VehicleOptions& vehicle, const std::string& name) {
-  const std::vector<sim::CameraMount>& cameras = vehicle.sensors.cameras;
-  if (cameras.empty()) {
-    throw InvalidOptions(fmt::format("vehicle '{}' has no camera to fly on", vehicle.name));
-  }
-  if (name.empty()) return cameras.front();
-  for (const sim::CameraMount& mount : cameras) {
-    if (mount.name == name) return mount;
-  }
-  throw InvalidOptions(fmt::format("vehicle '{}' has no camera '{}'", vehicle.name, name));
-}
-
-int FindVehicle(const sim::Scenario& scenario, const std::string& name) {
-  const std::vector<sim::VehicleOptions>& vehicles = scenario.world.vehicles;
-  if (vehicles.empty()) throw InvalidOptions("the scenario has no vehicle");
-  if (name.empty()) return 0;
-  for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    if (vehicles[i].name == name) return static_cast<int>(i);
-  }
-  throw InvalidOptions(fmt::format("the scenario has no vehicle '{}'", name));
-}
-
 void CheckFlyable(const sim::VehicleOptions& vehicle) {
+  internal::CheckClosedLoopQuadrotor(vehicle);
   const std::string& name = vehicle.name;
-  if (vehicle.kind != sim::VehicleKind::kQuadrotor) {
-    throw InvalidOptions(fmt::format("vehicle '{}' is not a quadrotor", name));
-  }
-  if (vehicle.reference != nullptr) {
-    throw InvalidOptions(fmt::format(
-        "vehicle '{}' flies a trajectory; closed-loop flights need `trajectory: none`", name));
-  }
   if (!vehicle.sensors.navdata) {
     throw InvalidOptions(fmt::format("vehicle '{}' has no navdata (the EKF's metric input)", name));
   }
@@ -214,13 +177,7 @@ void DroneFlightOptions::Check() const {
   MAVIS_CHECK_OPTION_LE(control_rate_hz, 200.0);
   MAVIS_CHECK_OPTION_GE(abort_distance_m, 0.0);
   MAVIS_CHECK_OPTION_GE(min_slam_height_m, 0.0);
-  for (const TimeWindow& w : camera_blackouts) {
-    if (!(w.start_s >= 0.0) || !(w.duration_s > 0.0)) {
-      throw InvalidOptions(
-          fmt::format("camera blackout at {} s for {} s: start must be >= 0 and duration > 0",
-                      w.start_s, w.duration_s));
-    }
-  }
+  internal::CheckTimeWindows(camera_blackouts, "camera blackout");
   init.Check();
   path.Check();
   ekf.Check();
@@ -233,10 +190,10 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
   const Clock::time_point wall_start = Clock::now();
   options.Check();
   scenario.Check();
-  const int v = FindVehicle(scenario, options.vehicle);
+  const int v = internal::FindVehicle(scenario, options.vehicle);
   const sim::VehicleOptions& vehicle = scenario.world.vehicles[v];
   CheckFlyable(vehicle);
-  const sim::CameraMount& mount = FindMount(vehicle, options.camera);
+  const sim::CameraMount& mount = internal::FindMount(vehicle, options.camera);
 
   DroneFlightResult result;
   result.scenario = scenario.name;
@@ -251,9 +208,7 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
 
   sim::World world(sim::BuildScenarioScene(scenario), scenario.world);
   result.setup_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  const std::string ground_truth_name = "state_groundtruth_estimate0";
-  const SE3d T_frame_body =
-      vehicle.sensors.ground_truth ? vehicle.sensors.ground_truth->T_body_frame.inverse() : SE3d();
+  const internal::GroundTruthRecorder ground_truth(vehicle);
   const SE3d T_cam_body = mount.T_body_cam.inverse();
 
   // The plan's geometry: the path at the flight altitude, the hover point its first sample.
@@ -407,7 +362,7 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
     std::vector<sim::WorldMeasurement> measurements = world.StepTo(t);
     result.world_ms += MillisecondsSince(world_start);
     for (sim::WorldMeasurement& m : measurements) {
-      if (m.vehicle != v) continue;
+      if (m.vehicle != v || ground_truth.Record(m, result.ground_truth)) continue;
       if (const auto* nav = std::get_if<NavdataSample>(&m.measurement)) {
         const Clock::time_point s = Clock::now();
         if (!ekf.initialised()) {
@@ -417,10 +372,6 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
           ++result.navdata_updates[std::string(fusion::ToString(r.status))];
         }
         result.ekf_ms += MillisecondsSince(s);
-      } else if (const auto* gt = std::get_if<GroundTruthSample>(&m.measurement)) {
-        if (m.sensor == ground_truth_name) {
-          result.ground_truth.push_back({gt->t_ns, gt->T_world_body * T_frame_body});
-        }
       } else if (const auto* frame = std::get_if<ImageFrame>(&m.measurement)) {
         if (m.sensor != mount.name) continue;
         DroneFrameRecord rec;
@@ -434,7 +385,7 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
         rec.processed = true;
         rec.black =
             result.path_start_ns >= 0 &&
-            InWindows(options.camera_blackouts, ToSeconds(frame->t_ns - result.path_start_ns));
+            InAnyWindow(options.camera_blackouts, ToSeconds(frame->t_ns - result.path_start_ns));
         const cv::Mat image =
             rec.black ? cv::Mat::zeros(frame->image.size(), frame->image.type()) : frame->image;
         const Clock::time_point s = Clock::now();
@@ -528,7 +479,7 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
     result.control_ms += s.control_ms;
     s.command = command;
     s.camera_blackout = result.path_start_ns >= 0 &&
-                        InWindows(options.camera_blackouts, ToSeconds(t - result.path_start_ns));
+                        InAnyWindow(options.camera_blackouts, ToSeconds(t - result.path_start_ns));
     if (options.measure_clearance) {
       double clearance = 1e9;
       for (int k = 0; k < 8; ++k) {
@@ -543,7 +494,7 @@ DroneFlightResult RunDroneFlight(const sim::Scenario& scenario, const DroneFligh
     result.reference.push_back({t, SE3d(SO3d::RotZ(ref_now.yaw_rad), ref_now.p_world)});
     result.estimate.push_back(
         {t, SE3d(fusion::RotationFromRollPitchYaw(0.0, 0.0, s.yaw_est), s.p_est)});
-    if (!vehicle.sensors.ground_truth) result.ground_truth.push_back({t, truth.T_world_body});
+    ground_truth.RecordTick(t, truth, result.ground_truth);
     result.simulated_s = ToSeconds(t - start_ns);
     if (progress) progress(std::min(t - start_ns, total_ns), total_ns);
 

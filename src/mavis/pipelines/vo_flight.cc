@@ -10,21 +10,17 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/control/missions.h"
+#include "mavis/pipelines/internal/flight_loop.h"
+#include "mavis/sim/flight_controller.h"
 #include "mavis/sim/world.h"
 
 namespace mavis::pipelines {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double YawOf(const SO3d& R_world_body) {
-  const Eigen::Matrix3d R = R_world_body.matrix();
-  return std::atan2(R(1, 0), R(0, 0));
-}
+using internal::Clock;
+using internal::InAnyWindow;
+using internal::MillisecondsSince;
+using sim::YawOf;
 
 // Frames that wait for the IMU longer than this are handled anyway (the IMU stopped): the VO
 // then reports the gyro gap itself.
@@ -387,13 +383,7 @@ void VoFlightOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(control_rate_hz, 0.0);
   MAVIS_CHECK_OPTION_LE(control_rate_hz, 1000.0);
   MAVIS_CHECK_OPTION_GE(settle_s, 0.0);
-  for (const TimeWindow& w : camera_blackouts) {
-    if (!(w.start_s >= 0.0) || !(w.duration_s > 0.0)) {
-      throw InvalidOptions(
-          fmt::format("camera blackout at {} s for {} s: start must be >= 0 and duration > 0",
-                      w.start_s, w.duration_s));
-    }
-  }
+  internal::CheckTimeWindows(camera_blackouts, "camera blackout");
   navigator.Check();
   controller.Check();
   sequencer.Check();
@@ -404,37 +394,9 @@ void VoFlightOptions::Check() const {
 
 namespace {
 
-const sim::CameraMount& FindMount(const sim::VehicleOptions& vehicle, const std::string& name) {
-  const std::vector<sim::CameraMount>& cameras = vehicle.sensors.cameras;
-  if (cameras.empty()) {
-    throw InvalidOptions(fmt::format("vehicle '{}' has no camera to fly on", vehicle.name));
-  }
-  if (name.empty()) return cameras.front();
-  for (const sim::CameraMount& mount : cameras) {
-    if (mount.name == name) return mount;
-  }
-  throw InvalidOptions(fmt::format("vehicle '{}' has no camera '{}'", vehicle.name, name));
-}
-
-int FindVehicle(const sim::Scenario& scenario, const std::string& name) {
-  const std::vector<sim::VehicleOptions>& vehicles = scenario.world.vehicles;
-  if (vehicles.empty()) throw InvalidOptions("the scenario has no vehicle");
-  if (name.empty()) return 0;
-  for (std::size_t i = 0; i < vehicles.size(); ++i) {
-    if (vehicles[i].name == name) return static_cast<int>(i);
-  }
-  throw InvalidOptions(fmt::format("the scenario has no vehicle '{}'", name));
-}
-
 void CheckFlyable(const sim::VehicleOptions& vehicle) {
+  internal::CheckClosedLoopQuadrotor(vehicle);
   const std::string& name = vehicle.name;
-  if (vehicle.kind != sim::VehicleKind::kQuadrotor) {
-    throw InvalidOptions(fmt::format("vehicle '{}' is not a quadrotor", name));
-  }
-  if (vehicle.reference != nullptr) {
-    throw InvalidOptions(fmt::format(
-        "vehicle '{}' flies a trajectory; closed-loop flights need `trajectory: none`", name));
-  }
   if (!vehicle.sensors.imu) throw InvalidOptions(fmt::format("vehicle '{}' has no imu", name));
   if (!vehicle.sensors.sonar) throw InvalidOptions(fmt::format("vehicle '{}' has no sonar", name));
   const SE3d& T_body_imu = vehicle.sensors.imu->T_body_imu;
@@ -443,11 +405,6 @@ void CheckFlyable(const sim::VehicleOptions& vehicle) {
         "vehicle '{}': the navigator needs the IMU at the body frame (T_body_sensor identity)",
         name));
   }
-}
-
-bool InBlackout(const std::vector<TimeWindow>& windows, double t_s) {
-  return std::any_of(windows.begin(), windows.end(),
-                     [t_s](const TimeWindow& w) { return w.Contains(t_s); });
 }
 
 }  // namespace
@@ -462,10 +419,10 @@ VoFlightResult RunVoFlight(const sim::Scenario& scenario, sim::Scene scene,
   const Clock::time_point wall_start = Clock::now();
   options.Check();
   scenario.Check();
-  const int v = FindVehicle(scenario, options.vehicle);
+  const int v = internal::FindVehicle(scenario, options.vehicle);
   const sim::VehicleOptions& vehicle = scenario.world.vehicles[v];
   CheckFlyable(vehicle);
-  const sim::CameraMount& mount = FindMount(vehicle, options.camera);
+  const sim::CameraMount& mount = internal::FindMount(vehicle, options.camera);
 
   VoFlightResult result;
   result.scenario = scenario.name;
@@ -491,9 +448,7 @@ VoFlightResult RunVoFlight(const sim::Scenario& scenario, sim::Scene scene,
 
   sim::World world(std::move(scene), scenario.world);
   result.setup_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  const std::string ground_truth_name = "state_groundtruth_estimate0";
-  const SE3d T_frame_body =
-      vehicle.sensors.ground_truth ? vehicle.sensors.ground_truth->T_body_frame.inverse() : SE3d();
+  const internal::GroundTruthRecorder ground_truth(vehicle);
 
   // The filter starts at the known take-off pose (at rest); roll and pitch come from the IMU.
   const SE3d T_world_body0 = world.VehicleState(v).T_world_body;
@@ -507,16 +462,12 @@ VoFlightResult RunVoFlight(const sim::Scenario& scenario, sim::Scene scene,
   Timestamp coasting_since_ns = -1;  // < 0: not coasting
   for (Timestamp t = start_ns + period_ns; t <= end_ns; t += period_ns) {
     for (sim::WorldMeasurement& m : world.StepTo(t)) {
-      if (m.vehicle != v) continue;
+      if (m.vehicle != v || ground_truth.Record(m, result.ground_truth)) continue;
       if (m.sensor == mount.name) {
         if (auto* frame = std::get_if<ImageFrame>(&m.measurement)) {
           const bool dropped =
-              InBlackout(options.camera_blackouts, ToSeconds(frame->t_ns - start_ns));
+              InAnyWindow(options.camera_blackouts, ToSeconds(frame->t_ns - start_ns));
           navigator.AddFrame(*frame, dropped);
-        }
-      } else if (m.sensor == ground_truth_name) {
-        if (const auto* gt = std::get_if<GroundTruthSample>(&m.measurement)) {
-          result.ground_truth.push_back({gt->t_ns, gt->T_world_body * T_frame_body});
         }
       } else {
         navigator.Add(m.measurement);
@@ -566,12 +517,12 @@ VoFlightResult RunVoFlight(const sim::Scenario& scenario, sim::Scene scene,
     s.p_ref = seq.reference.p_world;
     s.waypoint = seq.index;
     s.coasting = est.coasting;
-    s.camera_blackout = InBlackout(options.camera_blackouts, ToSeconds(t - start_ns));
+    s.camera_blackout = InAnyWindow(options.camera_blackouts, ToSeconds(t - start_ns));
     s.failsafe = failsafe;
     s.controller_ms = controller_ms;
     result.samples.push_back(s);
     result.estimate.push_back({t, SE3d(est.R_world_body, est.p_world)});
-    if (!vehicle.sensors.ground_truth) result.ground_truth.push_back({t, truth.T_world_body});
+    ground_truth.RecordTick(t, truth, result.ground_truth);
 
     // A waypoint is reached when the sequencer moves on (or completes on the last one).
     const auto record_reached = [&](int index) {

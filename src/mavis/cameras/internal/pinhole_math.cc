@@ -1,12 +1,31 @@
 #include "mavis/cameras/internal/pinhole_math.h"
 
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "mavis/base/errors.h"
 
 namespace mavis::internal {
+
+Eigen::Matrix3d CameraMatrix(const Eigen::Vector4d& intrinsics) {
+  Eigen::Matrix3d K;
+  K << intrinsics[0], 0.0, intrinsics[2], 0.0, intrinsics[1], intrinsics[3], 0.0, 0.0, 1.0;
+  return K;
+}
+
+CameraParameters PinholeParameters(std::string distortion_model, const Eigen::Vector4d& intrinsics,
+                                   const Eigen::Vector4d* distortion, int width, int height) {
+  CameraParameters p;
+  p.camera_model = "pinhole";
+  p.distortion_model = std::move(distortion_model);
+  p.intrinsics.assign(intrinsics.data(), intrinsics.data() + 4);
+  if (distortion != nullptr) p.distortion.assign(distortion->data(), distortion->data() + 4);
+  p.width = width;
+  p.height = height;
+  return p;
+}
 
 void CheckPinholeIntrinsics(std::string_view model, const Eigen::Vector4d& intrinsics, int width,
                             int height) {
