@@ -54,4 +54,6 @@ flight:
   min_target_points: 10
   orbit: {set_range_m: 2.3, spacing_deg: 40, nominal_speed_mps: 0.3, max_speed_mps: 0.4,
           min_speed_mps: 0.2, half_fov_deg: 25, direction: ccw}
-  coslam: {seed: 1, target_min_points: 3, max_missing_frames: 3}
+  # The target is the arena's 0.3 m cylinder: its centre lies a radius behind the points seen.
+  coslam: {seed: 1, target_min_points: 3, max_missing_frames: 3, target_radius_m: 0.3,
+           target_innovation_gate: 13.8}

@@ -43,6 +43,85 @@ TEST(TargetEstimator, FollowsConstantVelocityAndGatesFarPoints) {
   EXPECT_LT((last.v_world - v).norm(), 0.1);
 }
 
+// Points on the near half of a vertical cylinder, as two cameras 40 deg apart see it: the medoid
+// lies on the surface, the cylinder fit at the axis.
+std::vector<Eigen::Vector3d> VisibleSurface(const Eigen::Vector3d& axis, double radius,
+                                            const std::vector<Eigen::Vector3d>& cameras,
+                                            int per_camera, Rng* rng,
+                                            std::vector<Eigen::Vector3d>* viewpoints) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector3d& c : cameras) {
+    const Eigen::Vector2d to_camera = (c - axis).head<2>().normalized();
+    const double a0 = std::atan2(to_camera.y(), to_camera.x());
+    for (int i = 0; i < per_camera; ++i) {
+      const double a = a0 + rng->Uniform(-1.2, 1.2);  // +-69 deg of the arc facing the camera
+      Eigen::Vector3d p = axis + Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a),
+                                                 rng->Uniform(-0.5, 0.5));
+      p += rng->Gaussian3(0.02);
+      points.push_back(p);
+      viewpoints->push_back(c);
+    }
+  }
+  return points;
+}
+
+TEST(TargetEstimator, CylinderFitRemovesTheSurfaceBias) {
+  Rng rng(11);
+  const Eigen::Vector3d axis(0.4, -0.2, 0.6);
+  const std::vector<Eigen::Vector3d> cameras = {{0.4, -2.5, 1.0}, {1.9, -2.0, 1.0}};
+  TargetEstimatorOptions plain;
+  plain.min_points = 5;
+  TargetEstimatorOptions fitted = plain;
+  fitted.radius_m = 0.3;
+  fitted.innovation_gate = 13.8;  // chi-square 2 dof, 99.9 %
+  TargetEstimator a(plain), b(fitted);
+  double sum_plain = 0.0, sum_fitted = 0.0;
+  const int n = 50;
+  for (int k = 0; k < n; ++k) {
+    std::vector<Eigen::Vector3d> viewpoints;
+    const std::vector<Eigen::Vector3d> points =
+        VisibleSurface(axis, 0.3, cameras, 15, &rng, &viewpoints);
+    const Timestamp t = 1'000'000'000 + k * 100'000'000LL;
+    const TargetEstimate ea = a.Update(t, points);
+    const TargetEstimate eb = b.Update(t, points, viewpoints);
+    ASSERT_TRUE(eb.measured) << k;
+    sum_plain += (ea.p_medoid_world - axis).head<2>().squaredNorm();
+    sum_fitted += (eb.p_measured_world - axis).head<2>().squaredNorm();
+  }
+  const double rms_plain = std::sqrt(sum_plain / n), rms_fitted = std::sqrt(sum_fitted / n);
+  // The medoid is about a radius off; the fit a few centimetres (0.02 m point noise).
+  EXPECT_GT(rms_plain, 0.2);
+  EXPECT_LT(rms_fitted, 0.05);
+  EXPECT_LT((b.last().p_world - axis).head<2>().norm(), 0.05);
+}
+
+TEST(TargetEstimator, InnovationGateHoldsAJumpThenRestarts) {
+  TargetEstimatorOptions o;
+  o.min_points = 5;
+  o.innovation_gate = 13.8;
+  o.max_gate_rejections = 5;
+  TargetEstimator estimator(o);
+  Rng rng(3);
+  const auto cloud = [&](const Eigen::Vector3d& c) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 12; ++i) points.push_back(c + rng.Gaussian3(0.02));
+    return points;
+  };
+  Timestamp t = 1'000'000'000;
+  for (int k = 0; k < 20; ++k, t += 100'000'000) estimator.Update(t, cloud({0, 0, 0.5}));
+  // A sudden 1 m jump (inside the point gate): held for max_gate_rejections - 1 steps...
+  for (int k = 0; k < 4; ++k, t += 100'000'000) {
+    const TargetEstimate e = estimator.Update(t, cloud({1.0, 0, 0.5}));
+    EXPECT_TRUE(e.gated) << k;
+    EXPECT_FALSE(e.measured) << k;
+    EXPECT_LT(e.p_world.head<2>().norm(), 0.1) << k;
+  }
+  // ... then the filter restarts on it.
+  const TargetEstimate e = estimator.Update(t, cloud({1.0, 0, 0.5}));
+  EXPECT_TRUE(e.measured);
+  EXPECT_LT((e.p_world - Eigen::Vector3d(1.0, 0, 0.5)).head<2>().norm(), 0.05);
+}
+
 TEST(TargetEstimator, RejectsTimeGoingBack) {
   TargetEstimator estimator;
   estimator.Update(100, {});

@@ -22,14 +22,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What the loop on estimates measures on this 30 s run now (range 0.81 m, spacing 10.0 deg, in
-// view 100 %, target 1.20 m RMS; docs/coslam.md) with a margin, so that a regression fails. They
-// are not the targets (0.2 m, 7 deg, 0.3 m): the estimator's drift of the moving
-// cameras (ATE 2-2.6 m here) keeps the loop from meeting them.
-constexpr double kFollowE2eRangeRms = 1.2;     // m
-constexpr double kFollowE2eSpacingRms = 15.0;  // deg
+// What the loop on estimates measures on this 30 s run now (range 0.46 m, spacing 8.2 deg, in
+// view 100 %, target 0.27 m RMS over all measured steps and 0.32 m over those with > 10 points,
+// ATE 0.08 / 0.12 m; docs/coslam.md) with a margin, so that a regression fails. The range and
+// spacing are the orbit controller's lag behind the moving target (it shows the same on truth),
+// not the estimator's.
+constexpr double kFollowE2eRangeRms = 0.7;     // m
+constexpr double kFollowE2eSpacingRms = 11.0;  // deg
 constexpr double kFollowE2eInView = 0.9;
-constexpr double kFollowE2eTargetRms = 1.8;  // m
+constexpr double kFollowE2eTargetRmsAll = 0.45;  // m
+constexpr double kFollowE2eTargetRms = 0.5;      // m, steps with > 10 dynamic points
+constexpr double kFollowE2eAte = 0.25;           // m, per robot
 
 fs::path ScenarioPath() { return fs::path(MAVIS_SOURCE_DIR) / "scenarios" / "arena_orbit.yaml"; }
 
@@ -78,7 +81,13 @@ TEST(FollowE2e, TwoRobotsOrbitTheMovingTargetOnTheirEstimates) {
   EXPECT_LT(m.range_rms_m, kFollowE2eRangeRms);
   EXPECT_LT(m.spacing_rms_deg, kFollowE2eSpacingRms);
   EXPECT_GT(m.in_view_all_fraction, kFollowE2eInView);
-  EXPECT_LT(m.target_rms_all_m, kFollowE2eTargetRms);
+  EXPECT_LT(m.target_rms_all_m, kFollowE2eTargetRmsAll);
+  EXPECT_GT(m.target_ticks, 50);
+  EXPECT_LT(m.target_rms_m, kFollowE2eTargetRms);
+  ASSERT_EQ(m.ate_m.size(), 2u);
+  for (std::size_t i = 0; i < m.ate_m.size(); ++i) {
+    EXPECT_LT(m.ate_m[i], kFollowE2eAte) << "robot " << i;
+  }
 }
 
 TEST(FollowE2e, AScenarioWithoutATargetIsReported) {

@@ -51,7 +51,8 @@ struct CameraHealth {
   int num_mapped = 0;          // features associated with a map point
   int num_static_inliers = 0;  // static points that passed the pose gate
   int num_static_outliers = 0;
-  int num_dynamic = 0;               // dynamic points seen now
+  int num_refound = 0;  // static points re-found by projection at this step (in the pose)
+  int num_dynamic = 0;  // dynamic points seen now
   double reprojection_rms_px = 0.0;  // over the static inliers
   bool inter_camera_pose = false;    // pose refined jointly over shared dynamic points
   int frames_without_data = 0;

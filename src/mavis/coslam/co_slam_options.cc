@@ -18,6 +18,9 @@ void CoSlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(lost_after_frames, 1);
   MAVIS_CHECK_OPTION_GE(max_missing_frames, 0);
   MAVIS_CHECK_OPTION_GE(register_min_inliers, 6);
+  MAVIS_CHECK_OPTION_GE(refind_radius_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(refind_max_distance, 0);
+  MAVIS_CHECK_OPTION_GT(refind_ratio, 0.0);
   MAVIS_CHECK_OPTION_GE(mapping_interval, 1);
   MAVIS_CHECK_OPTION_GT(epipolar_band_px, 0.0);
   MAVIS_CHECK_OPTION_GE(max_descriptor_distance, 0);
@@ -26,6 +29,8 @@ void CoSlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(triangulation_min_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(intra_min_track_frames, 2);
   MAVIS_CHECK_OPTION_GE(intra_min_angle_deg, 0.0);
+  MAVIS_CHECK_OPTION_GT(min_point_distance_m, 0.0);
+  MAVIS_CHECK_OPTION_GT(max_point_distance_m, min_point_distance_m);
   MAVIS_CHECK_OPTION_GT(max_points_per_camera, 0);
   MAVIS_CHECK_OPTION_GE(history_frames, dynamic_check.max_frames);
   MAVIS_CHECK_OPTION_GE(active_frames, 0);

@@ -32,6 +32,13 @@ struct CoSlamOptions {
   int max_missing_frames = 0;     // frames without data before kLost (0: the first one)
   bool refine_points = true;      // sequential EKF update of static inliers (seqTriangulate)
   int register_min_inliers = 20;  // registering a new or lost camera by descriptors + PnP
+  // Re-finding static map points by projection (mavis addition, CoSLAM re-finds none): after a
+  // camera's pose, every static point it does not track now is projected with that pose and
+  // matched by descriptor to an untracked feature within this radius; the pose is then solved
+  // again with them. Brings back points that KLT lost or another camera mapped. 0: off.
+  double refind_radius_px = 10.0;
+  int refind_max_distance = 50;  // Hamming bits (of 256)
+  double refind_ratio = 0.8;     // best / second best within the radius
 
   // Inter- and intra-camera mapping.
   int mapping_interval = 3;          // CoSLAM: every 3 frames
@@ -44,6 +51,10 @@ struct CoSlamOptions {
   // Thesis ch.4: MIN_TRI_ANGLE 5 deg; 8 keeps the poorly conditioned points of low-parallax
   // tracks out, which drove most of the drift in the simulated arena.
   double intra_min_angle_deg = 8.0;
+  // Every new or re-triangulated point lies this far from the cameras that see it (mavis
+  // addition: degenerate triangulations otherwise land at a camera centre, or kilometres away).
+  double min_point_distance_m = 0.3;
+  double max_point_distance_m = 40.0;
   int max_points_per_camera = 800;  // CoSLAM nMaxMapPts: no new points above this
   int history_frames = 60;          // observation history kept per track and point
   int active_frames = 250;  // CoSLAM numActFrm: unseen static points dropped after; 0: never

@@ -331,13 +331,16 @@ CoSlamStep CoSlamSystem::ProcessFeatures(Timestamp t_ns, std::span<const CameraF
     // Target from the certain dynamic points; those outside its gate are false.
     t0 = Clock::now();
     std::vector<PointId> ids;
-    std::vector<Eigen::Vector3d> positions;
+    std::vector<Eigen::Vector3d> positions, viewpoints;
     for (const auto& [id, p] : s.points) {
       if (p.machine.state() != MapPointState::kDynamic || !p.dynamic_now) continue;
       ids.push_back(id);
       positions.push_back(p.estimate.p_world);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (int c : p.seen_cameras) centre += s.cameras[c].T_world_cam.translation();
+      viewpoints.push_back(centre / static_cast<double>(p.seen_cameras.size()));
     }
-    step.target = s.target.Update(t_ns, positions);
+    step.target = s.target.Update(t_ns, positions, viewpoints);
     std::unordered_set<PointId> rejected;
     for (int k : step.target.rejected_indices) rejected.insert(ids[k]);
     for (std::size_t k = 0; k < ids.size(); ++k) {

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <Eigen/Dense>
 
 #include "mavis/base/errors.h"
 
@@ -17,6 +18,10 @@ void TargetEstimatorOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(accel_noise, 0.0);
   MAVIS_CHECK_OPTION_GT(measurement_sigma_m, 0.0);
   MAVIS_CHECK_OPTION_GT(max_prediction_s, 0.0);
+  MAVIS_CHECK_OPTION_GE(radius_m, 0.0);
+  MAVIS_CHECK_OPTION_GT(circle_huber_m, 0.0);
+  MAVIS_CHECK_OPTION_GE(innovation_gate, 0.0);
+  MAVIS_CHECK_OPTION_GE(max_gate_rejections, 1);
 }
 
 int MedoidIndex(std::span<const Eigen::Vector3d> points) {
@@ -33,16 +38,56 @@ int MedoidIndex(std::span<const Eigen::Vector3d> points) {
   return best;
 }
 
+Eigen::Vector3d FitCylinderCentre(std::span<const Eigen::Vector3d> points,
+                                  const Eigen::Vector3d& initial, double radius_m, double huber_m) {
+  if (points.size() < 3 || !(radius_m > 0.0)) return initial;
+  Eigen::Vector2d c = initial.head<2>();
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    // Gauss-Newton with Huber weights (IRLS) on r_i = |p_i - c| - radius.
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector3d& p : points) {
+      const Eigen::Vector2d d = p.head<2>() - c;
+      const double n = d.norm();
+      if (n < 1e-9) continue;
+      const double r = n - radius_m;
+      const double w = std::abs(r) <= huber_m ? 1.0 : huber_m / std::abs(r);
+      const Eigen::Vector2d J = -d / n;  // d r / d c
+      H += w * J * J.transpose();
+      g += w * J * r;
+    }
+    // A small damping keeps the step bounded when the points cover only a short arc (the
+    // radial direction along the viewing rays is then weakly constrained).
+    H += 1e-6 * static_cast<double>(points.size()) * Eigen::Matrix2d::Identity();
+    const Eigen::Vector2d step = -H.ldlt().solve(g);
+    if (!step.allFinite()) return initial;
+    c += step;
+    if (step.norm() < 1e-5) break;
+  }
+  if ((c - initial.head<2>()).norm() > 2.0 * radius_m) return initial;
+  return {c.x(), c.y(), initial.z()};
+}
+
 TargetEstimator::TargetEstimator(const TargetEstimatorOptions& options) : options_(options) {
   options_.Check();
 }
 
 void TargetEstimator::Reset() {
   has_state_ = false;
+  gate_rejections_ = 0;
   last_ = {};
 }
 
 TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Vector3d> points) {
+  return Update(t_ns, points, {});
+}
+
+TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Vector3d> points,
+                                       std::span<const Eigen::Vector3d> viewpoints) {
+  if (!viewpoints.empty() && viewpoints.size() != points.size()) {
+    throw InputError("target update", 0,
+                     fmt::format("{} viewpoints for {} points", viewpoints.size(), points.size()));
+  }
   if (last_.t_ns != 0 && t_ns <= last_.t_ns) {
     throw InputError("target update", 0,
                      fmt::format("time {} ns is not after the previous {} ns", t_ns, last_.t_ns));
@@ -71,23 +116,59 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
   }
 
   // Gate against the predicted position (the previous estimate moved on by the velocity).
-  std::vector<Eigen::Vector3d> kept;
+  std::vector<Eigen::Vector3d> kept, kept_viewpoints;
   kept.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (has_state_ && (points[i] - x_.col(0)).norm() > options_.gate_m) {
       out.rejected_indices.push_back(static_cast<int>(i));
     } else {
       kept.push_back(points[i]);
+      if (!viewpoints.empty()) kept_viewpoints.push_back(viewpoints[i]);
     }
   }
   out.num_points = static_cast<int>(kept.size());
 
   if (out.num_points >= options_.min_points) {
-    const Eigen::Vector3d medoid = kept[MedoidIndex(kept)];
-    out.measured = true;
-    out.p_medoid_world = medoid;
+    const Eigen::Vector3d medoid_point = kept[MedoidIndex(kept)];
+    Eigen::Vector3d medoid = medoid_point;
+    if (options_.radius_m > 0.0 && !kept_viewpoints.empty()) {
+      // The centre lies a radius behind the visible surface along the mean horizontal viewing
+      // direction; the circle fit then uses the points' spread around the cylinder.
+      Eigen::Vector2d away = Eigen::Vector2d::Zero();
+      for (std::size_t i = 0; i < kept.size(); ++i) {
+        const Eigen::Vector2d d = (kept[i] - kept_viewpoints[i]).head<2>();
+        if (d.norm() > 1e-9) away += d.normalized();
+      }
+      if (away.norm() > 1e-9) {
+        Eigen::Vector3d initial = medoid_point;
+        initial.head<2>() += options_.radius_m * away.normalized();
+        medoid = FitCylinderCentre(kept, initial, options_.radius_m, options_.circle_huber_m);
+      }
+    }
+    out.p_medoid_world = medoid_point;
+    out.p_measured_world = medoid;
     const double r = options_.measurement_sigma_m * options_.measurement_sigma_m;
-    if (!has_state_) {
+    bool accept = true;
+    if (has_state_ && options_.innovation_gate > 0.0) {
+      double d2 = 0.0;
+      for (int a = 0; a < 2; ++a) {
+        const double innovation = medoid[a] - x_(a, 0);
+        d2 += innovation * innovation / (P_[a](0, 0) + r);
+      }
+      if (d2 > options_.innovation_gate) {
+        accept = false;
+        out.gated = true;
+        if (++gate_rejections_ >= options_.max_gate_rejections) {
+          has_state_ = false;  // the filter lost the target: start again from this measurement
+          accept = true;
+        }
+      }
+    }
+    out.measured = accept;
+    if (accept) gate_rejections_ = 0;
+    if (!accept) {
+      // Gated: predicted only.
+    } else if (!has_state_) {
       for (int a = 0; a < 3; ++a) {
         x_(a, 0) = medoid[a];
         x_(a, 1) = 0.0;
@@ -106,7 +187,7 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
       }
       smoothed_ = options_.smoothing * smoothed_ + (1.0 - options_.smoothing) * medoid;
     }
-    t_measured_ns_ = t_ns;
+    if (accept) t_measured_ns_ = t_ns;
   }
 
   out.valid = has_state_;

@@ -7,6 +7,13 @@
 // (0.9 previous + 0.1 new), and a constant-velocity Kalman filter per axis (state [p, v],
 // Q = q [[dt^4/4, dt^3/2], [dt^3/2, dt^2]]) that gives the velocity and bridges frames without
 // enough points. World frame of the points, metres, int64 ns time.
+//
+// The dynamic points lie on the surface the cameras see, so their medoid sits a radius in front
+// of the target's centre. With `radius_m` > 0 and the camera centres that see each point, the
+// measurement is instead the centre of a vertical cylinder of that radius fitted to the points
+// (horizontal circle fit, robust), started a radius behind the medoid along the mean viewing
+// direction; the KF then gates the measurement by its Mahalanobis distance (a jump of the fit to
+// a wrong set of points is not followed; `max_gate_rejections` in a row reset the filter).
 
 #include <cstdint>
 #include <span>
@@ -27,6 +34,12 @@ struct TargetEstimatorOptions {
   double measurement_sigma_m = 0.2;
   // Without points for longer than this the estimate is dropped (and the gate reopens).
   double max_prediction_s = 1.0;
+  // Radius of the target's (vertical) cylinder; 0: no surface correction (the medoid).
+  double radius_m = 0.0;
+  double circle_huber_m = 0.05;  // robust loss of the circle fit, metres of radial error
+  // Chi-square gate (2 dof, horizontal) on the KF innovation; 0: off.
+  double innovation_gate = 0.0;
+  int max_gate_rejections = 10;  // consecutive gated measurements before the KF restarts
 
   void Check() const;  // throws InvalidOptions naming the field
 };
@@ -39,13 +52,21 @@ struct TargetEstimate {
   Eigen::Vector3d v_world = Eigen::Vector3d::Zero();           // KF velocity, m/s
   Eigen::Vector3d p_smoothed_world = Eigen::Vector3d::Zero();  // exponential smoothing
   Eigen::Vector3d p_medoid_world = Eigen::Vector3d::Zero();    // this update's robust centre
-  Eigen::Vector3d sigma_p_m = Eigen::Vector3d::Zero();         // KF position 1-sigma per axis
-  int num_points = 0;                                          // used (inside the gate)
-  std::vector<int> rejected_indices;  // into the input points: outside the gate
+  Eigen::Vector3d p_measured_world = Eigen::Vector3d::Zero();  // the KF's measurement (fit)
+  bool gated = false;  // the measurement failed the innovation gate (not used)
+  Eigen::Vector3d sigma_p_m = Eigen::Vector3d::Zero();  // KF position 1-sigma per axis
+  int num_points = 0;                                   // used (inside the gate)
+  std::vector<int> rejected_indices;                    // into the input points: outside the gate
 };
 
 // The index of the medoid of `points` (-1 when empty). O(n^2).
 int MedoidIndex(std::span<const Eigen::Vector3d> points);
+
+// The horizontal centre of a vertical cylinder of radius_m through `points` (robust
+// Gauss-Newton on the radial errors, Huber huber_m) started from `initial`; z of `initial`.
+// Returns `initial` when the fit does not converge or leaves it by more than 2 radii.
+Eigen::Vector3d FitCylinderCentre(std::span<const Eigen::Vector3d> points,
+                                  const Eigen::Vector3d& initial, double radius_m, double huber_m);
 
 class TargetEstimator {
  public:
@@ -54,6 +75,10 @@ class TargetEstimator {
   // One time step with the certain dynamic points seen now. Time must increase (else
   // InputError).
   TargetEstimate Update(Timestamp t_ns, std::span<const Eigen::Vector3d> points_world);
+  // The same with, per point, the centre of a camera that sees it now (the surface correction
+  // needs the viewing directions; empty: none).
+  TargetEstimate Update(Timestamp t_ns, std::span<const Eigen::Vector3d> points_world,
+                        std::span<const Eigen::Vector3d> viewpoints_world);
 
   void Reset();
   const TargetEstimate& last() const { return last_; }
@@ -66,6 +91,7 @@ class TargetEstimator {
   Eigen::Matrix<double, 3, 2> x_ = Eigen::Matrix<double, 3, 2>::Zero();  // per axis [p, v]
   Eigen::Matrix2d P_[3];
   Eigen::Vector3d smoothed_ = Eigen::Vector3d::Zero();
+  int gate_rejections_ = 0;
   TargetEstimate last_;
 };
 

@@ -39,12 +39,19 @@ void ParseOrbit(const Reader& r, const YAML::Node& node, control::OrbitControlle
 }
 
 void ParseCoSlam(const Reader& r, const YAML::Node& node, coslam::CoSlamOptions* o) {
-  r.CheckMap(node, "coslam", {"seed", "target_min_points", "max_missing_frames"});
+  r.CheckMap(node, "coslam",
+             {"seed", "target_min_points", "max_missing_frames", "target_radius_m",
+              "target_innovation_gate", "refind_radius_px", "active_frames"});
   const int seed = r.Int(node, "seed", static_cast<int>(o->seed));
   if (seed < 0) r.Fail(node["seed"], "'seed' must be >= 0");
   o->seed = static_cast<std::uint64_t>(seed);
   o->target.min_points = r.Int(node, "target_min_points", o->target.min_points);
   o->max_missing_frames = r.Int(node, "max_missing_frames", o->max_missing_frames);
+  o->target.radius_m = r.NonNegative(node, "target_radius_m", o->target.radius_m);
+  o->target.innovation_gate =
+      r.NonNegative(node, "target_innovation_gate", o->target.innovation_gate);
+  o->refind_radius_px = r.NonNegative(node, "refind_radius_px", o->refind_radius_px);
+  o->active_frames = r.Int(node, "active_frames", o->active_frames);
 }
 
 void ParseEvents(const Reader& r, const YAML::Node& node, FollowOptions* o) {

@@ -14,7 +14,11 @@
 //     pose_timeout_s: 1
 //     orbit: {set_range_m: 1.8, spacing_deg: 40, nominal_speed_mps: 0.25, max_speed_mps: 0.35,
 //             min_speed_mps: 0.15, half_fov_deg: 25, direction: ccw}
-//     coslam: {seed: 1, target_min_points: 3, max_missing_frames: 3}
+//     coslam: {seed: 1, target_min_points: 3, max_missing_frames: 3,
+//              target_radius_m: 0.3,          # surface correction of the target (0: medoid)
+//              target_innovation_gate: 13.8,  # chi-square gate of the target KF (0: off)
+//              refind_radius_px: 10,          # re-finding map points by projection (0: off)
+//              active_frames: 250}            # unseen static points dropped after (0: never)
 //     events:
 //       - {type: camera_stop, robot: robot2, start_s: 20}   # no frames from then on
 

@@ -37,7 +37,8 @@ struct Fit {
   bool well_conditioned = false;
 };
 
-Fit FitPoint(const Views& v, double focal_px, double pixel_variance, double max_sigma_ratio) {
+Fit FitPoint(const CoSlamOptions& o, const Views& v, double focal_px, double pixel_variance,
+             double max_sigma_ratio, double min_angle_deg = 0.0) {
   Fit f;
   if (v.size() < 2) return f;
   TriangulationOptions to;
@@ -49,7 +50,7 @@ Fit FitPoint(const Views& v, double focal_px, double pixel_variance, double max_
                t.status == TriangulationStatus::kSmallAngle ||
                t.status == TriangulationStatus::kLargeError;
   if (!f.in_front || !t.point_world.allFinite() || !t.covariance.allFinite() ||
-      t.covariance.isZero()) {
+      t.covariance.isZero() || !PlausiblePoint(o, t.point_world, v.T_cam_world, min_angle_deg)) {
     f.in_front = false;
     return f;
   }
@@ -92,6 +93,15 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
       continue;
     }
     if (p.machine.state() == MapPointState::kStatic) {
+      bool plausible = true;
+      for (int c : p.seen_cameras) {
+        const double d = (p.estimate.p_world - s->cameras[c].T_world_cam.translation()).norm();
+        plausible &= d >= o.min_point_distance_m && d <= o.max_point_distance_m;
+      }
+      if (!plausible) {
+        to_erase.push_back(id);
+        continue;
+      }
       MapPointEvidence e;
       e.num_cameras = p.num_cameras_now;
       e.pose_inlier = !outlier;
@@ -126,7 +136,7 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
     e.num_cameras = p.num_cameras_now;
     e.num_views = now.size();
     e.pose_inlier = !outlier;
-    const Fit dyn = FitPoint(now, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
+    const Fit dyn = FitPoint(o, now, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
     e.dynamic_consistent = dyn.consistent;
     e.well_conditioned = dyn.in_front && dyn.well_conditioned;
     if (now.size() > 2 && dyn.in_front) {
@@ -148,11 +158,12 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
           reduced.Add(now.views[k].camera, now.views[k].T_world_cam, now.views[k].uv);
         }
       }
-      const Fit r = FitPoint(reduced, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
+      const Fit r =
+          FitPoint(o, reduced, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
       e.consistent_without_worst = r.consistent;
     }
-    const Fit st =
-        FitPoint(with_past, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
+    const Fit st = FitPoint(o, with_past, focal_px, o.classify_pixel_variance,
+                            o.max_sigma_depth_ratio, o.triangulation_min_angle_deg);
     e.static_consistent = with_past.size() > now.size() && st.in_front && st.consistent;
     if (dyn.in_front && p.has_dynamic_position) {
       e.moved_little = (dyn.estimate.p_world - p.previous_dynamic_position).norm() <=
@@ -183,7 +194,7 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
       for (std::size_t k : {std::size_t{0}, own.size() / 2, own.size() - 1}) {
         v.Add(cam.model.get(), own[k]->T_world_cam, own[k]->uv);
       }
-      const Fit f = FitPoint(v, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
+      const Fit f = FitPoint(o, v, focal_px, o.classify_pixel_variance, o.max_sigma_depth_ratio);
       // Without parallax every track fits: no evidence.
       const double baseline_m =
           (own.front()->T_world_cam.translation() - own.back()->T_world_cam.translation()).norm();
@@ -192,6 +203,19 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
       const bool judged = f.in_front && f.well_conditioned && baseline_m > 0.05 * depth_m;
       some_camera_sees_motion |= judged && !f.consistent;
       some_camera_sees_static |= judged && f.consistent;
+      if (!judged && dyn.in_front && dyn.well_conditioned && own.size() >= 5) {
+        // A camera that (almost) stands still has no parallax of its own, but the position
+        // triangulated now across cameras must project where its oldest view saw the point if
+        // the point is static; a moving point has left that pixel. A wrong match between cameras
+        // projects back onto its old pixels too (the camera did not move), so it stays static.
+        const std::optional<double> d = MahalanobisReprojection(
+            dyn.estimate, {cam.model.get(), own.front()->T_world_cam, own.front()->uv},
+            o.classify_pixel_variance);
+        if (d) {
+          some_camera_sees_motion |= *d > 3.0;
+          some_camera_sees_static |= *d <= 1.0;
+        }
+      }
     }
     if (!some_camera_sees_motion || some_camera_sees_static) {
       e.dynamic_consistent = false;

@@ -151,7 +151,10 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     if (!rel.in_front_mask[k]) continue;
     const std::vector<Eigen::Vector2d> obs = {x1[k], x2[k]};
     TriangulatedPoint p = TriangulatePoint(T_cam_map, obs, to);
-    if (p.ok()) created.push_back({static_cast<int>(k), p});
+    // Distances in the map's unit-baseline frame: the limits scale with the baseline.
+    if (p.ok() && p.point_world.norm() > 0.05 && p.point_world.norm() < 40.0) {
+      created.push_back({static_cast<int>(k), p});
+    }
   }
   if (static_cast<int>(created.size()) < o.init_min_points) {
     *reason = fmt::format("{} points triangulated from the first views, need {}", created.size(),

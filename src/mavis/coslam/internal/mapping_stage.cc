@@ -70,7 +70,9 @@ void MapInterCamera(SystemState* s, int ca, int cb, MapCounts* counts) {
     const int ib = index[1][m.b];
     const std::vector<Eigen::Vector2d> xn = {a.xn[ia], b.xn[ib]};
     const TriangulatedPoint t = TriangulatePoint(T_cam_world, xn, to);
-    if (!t.ok()) continue;
+    if (!t.ok() || !PlausiblePoint(o, t.point_world, T_cam_world, o.triangulation_min_angle_deg)) {
+      continue;
+    }
     TrackRecord& ra = a.tracks.at(a.features.track_ids[ia]);
     TrackRecord& rb = b.tracks.at(b.features.track_ids[ib]);
     const int num_dynamic = (TrackVerdict(*s, ra) == DynamicCheckVerdict::kDynamic) +
@@ -125,7 +127,7 @@ void MapIntraCamera(SystemState* s, int c, MapCounts* counts) {
       xn.push_back(ray.head<2>() / ray.z());
     }
     const TriangulatedPoint t = TriangulatePoint(T_cam_world, xn, to);
-    if (!t.ok()) continue;
+    if (!t.ok() || !PlausiblePoint(o, t.point_world, T_cam_world, o.intra_min_angle_deg)) continue;
     const PointId id = s->AddPoint({t.point_world, t.covariance}, MapPointState::kStatic);
     MapPoint& p = s->points.at(id);
     p.descriptor = cam.features.descriptors.row(i).clone();

@@ -3,9 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <fmt/format.h>
+#include <opencv2/core.hpp>
 
 #include "mavis/coslam/camera_pose_estimator.h"
 #include "mavis/coslam/internal/system_state.h"
@@ -34,6 +37,11 @@ void StaticCorrespondences(SystemState* s, int c, std::vector<PoseCorrespondence
     if (r.point == kInvalidPointId) continue;
     const MapPoint* p = s->FindPoint(r.point);
     if (p == nullptr || p->machine.state() != MapPointState::kStatic) continue;
+    // A point at the camera pins its translation: never a pose constraint.
+    if ((p->estimate.p_world - cam.T_world_cam.translation()).norm() <
+        s->options.min_point_distance_m) {
+      continue;
+    }
     corr->push_back({p->estimate, cam.features.uv_px[i]});
     which->push_back({r.point, i});
   }
@@ -123,6 +131,72 @@ bool Register(SystemState* s, int c) {
   return true;
 }
 
+// Static points camera c does not track now, projected with T_world_cam and matched by
+// descriptor to its untracked features near the projection (best within the radius, ratio to
+// the second best, one feature per point); the matches become track associations. Returns how
+// many.
+int RefindPoints(SystemState* s, int c, const SE3d& T_world_cam) {
+  const CoSlamOptions& o = s->options;
+  CameraSlot& cam = s->cameras[c];
+  const CameraFeatures& f = cam.features;
+  if (o.refind_radius_px <= 0.0 || f.descriptors.empty()) return 0;
+  const CameraModel& model = *cam.model;
+  // Untracked features with descriptors, on a coarse grid for the radius search.
+  const double cell = std::max(1.0, o.refind_radius_px);
+  const int gw = static_cast<int>(std::ceil(model.width() / cell)) + 1;
+  const int gh = static_cast<int>(std::ceil(model.height() / cell)) + 1;
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(gw) * gh);
+  std::unordered_set<PointId> tracked;
+  for (int i = 0; i < f.size(); ++i) {
+    const TrackRecord& r = cam.tracks.at(f.track_ids[i]);
+    if (r.point != kInvalidPointId) {
+      tracked.insert(r.point);
+      continue;
+    }
+    if (!f.has_descriptor(i) || !cam.xn_ok[i]) continue;
+    const int gx = std::clamp(static_cast<int>(f.uv_px[i].x() / cell), 0, gw - 1);
+    const int gy = std::clamp(static_cast<int>(f.uv_px[i].y() / cell), 0, gh - 1);
+    grid[static_cast<std::size_t>(gy) * gw + gx].push_back(i);
+  }
+  const SE3d T_cam_world = T_world_cam.inverse();
+  // feature -> (distance, point): the best point per feature.
+  std::unordered_map<int, std::pair<int, PointId>> claim;
+  const double r2 = o.refind_radius_px * o.refind_radius_px;
+  for (const auto& [id, p] : s->points) {
+    if (p.machine.state() != MapPointState::kStatic || p.descriptor.empty()) continue;
+    if (tracked.contains(id)) continue;
+    const Eigen::Vector3d p_cam = T_cam_world * p.estimate.p_world;
+    if (p_cam.z() < 0.1) continue;
+    Eigen::Vector2d uv;
+    if (!model.Project(p_cam, &uv, nullptr)) continue;
+    if (uv.x() < 0 || uv.y() < 0 || uv.x() >= model.width() || uv.y() >= model.height()) continue;
+    const int gx = static_cast<int>(uv.x() / cell), gy = static_cast<int>(uv.y() / cell);
+    int best = -1, best_d = 1 << 30, second_d = 1 << 30;
+    for (int y = std::max(0, gy - 1); y <= std::min(gh - 1, gy + 1); ++y) {
+      for (int x = std::max(0, gx - 1); x <= std::min(gw - 1, gx + 1); ++x) {
+        for (int i : grid[static_cast<std::size_t>(y) * gw + x]) {
+          if ((f.uv_px[i] - uv).squaredNorm() > r2) continue;
+          const int d =
+              static_cast<int>(cv::norm(p.descriptor, f.descriptors.row(i), cv::NORM_HAMMING));
+          if (d < best_d) {
+            second_d = best_d;
+            best_d = d;
+            best = i;
+          } else if (d < second_d) {
+            second_d = d;
+          }
+        }
+      }
+    }
+    if (best < 0 || best_d > o.refind_max_distance) continue;
+    if (second_d < (1 << 30) && best_d > o.refind_ratio * second_d) continue;
+    auto it = claim.find(best);
+    if (it == claim.end() || best_d < it->second.first) claim[best] = {best_d, id};
+  }
+  for (const auto& [i, dp] : claim) cam.tracks.at(f.track_ids[i]).point = dp.second;
+  return static_cast<int>(claim.size());
+}
+
 SE3d PredictPose(const CameraSlot& cam) {
   // Constant velocity in the camera frame: the last step's motion once more.
   if (!cam.has_previous) return cam.T_world_cam;
@@ -149,6 +223,37 @@ void EstimatePoses(SystemState* s) {
     const SE3d predicted = was_tracking ? PredictPose(cam) : cam.T_world_cam;
     CameraPoseOptions po = PoseOptions(*s, c);
     CameraPoseResult r = EstimateCameraPose(*cam.model, predicted, corr, po);
+    if (r.success && RefindPoints(s, c, r.T_world_cam) > 0) {
+      // Once more with the re-found points; the first solve stands if this one fails.
+      std::vector<PoseCorrespondence> corr2;
+      std::vector<std::pair<PointId, int>> which2;
+      StaticCorrespondences(s, c, &corr2, &which2);
+      CameraPoseResult r2 = EstimateCameraPose(*cam.model, r.T_world_cam, corr2, po);
+      std::unordered_set<PointId> before;
+      for (const auto& [id, i] : which) before.insert(id);
+      // A re-found association that is no inlier is a wrong match, not evidence against its
+      // point: cut it rather than let the point count as a pose outlier.
+      std::vector<PoseCorrespondence> corr3;
+      std::vector<std::pair<PointId, int>> which3;
+      std::vector<char> mask3;
+      for (std::size_t k = 0; k < which2.size(); ++k) {
+        const bool refound = !before.contains(which2[k].first);
+        if (refound && !(r2.success && r2.inlier_mask[k])) {
+          cam.tracks.at(cam.features.track_ids[which2[k].second]).point = kInvalidPointId;
+          continue;
+        }
+        corr3.push_back(corr2[k]);
+        which3.push_back(which2[k]);
+        if (r2.success) mask3.push_back(r2.inlier_mask[k]);
+      }
+      if (r2.success) {
+        r = std::move(r2);
+        r.inlier_mask = std::move(mask3);
+        corr = std::move(corr3);
+        which = std::move(which3);
+        cam.health.num_refound = static_cast<int>(which.size()) - static_cast<int>(before.size());
+      }
+    }
     if (r.success) {
       if (had_pose && was_tracking) {
         cam.T_world_cam_previous = cam.T_world_cam;

@@ -1,5 +1,9 @@
 #include "mavis/coslam/internal/system_state.h"
 
+#include <algorithm>
+
+#include "mavis/geometry/triangulation.h"
+
 namespace mavis::coslam::internal {
 
 PointId SystemState::AddPoint(const PointEstimate& estimate, MapPointState state) {
@@ -31,6 +35,27 @@ void SystemState::DropDanglingAssociations() {
       }
     }
   }
+}
+
+bool PlausiblePoint(const CoSlamOptions& o, const Eigen::Vector3d& p_world,
+                    std::span<const SE3d> T_cam_world, double min_angle_deg) {
+  if (!p_world.allFinite()) return false;
+  std::vector<Eigen::Vector3d> centres;
+  centres.reserve(T_cam_world.size());
+  for (const SE3d& T : T_cam_world) {
+    const Eigen::Vector3d c = T.inverse().translation();
+    const double d = (p_world - c).norm();
+    if (d < o.min_point_distance_m || d > o.max_point_distance_m) return false;
+    centres.push_back(c);
+  }
+  if (min_angle_deg <= 0.0) return true;
+  double max_angle = 0.0;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    for (std::size_t j = i + 1; j < centres.size(); ++j) {
+      max_angle = std::max(max_angle, TriangulationAngleDeg(centres[i], centres[j], p_world));
+    }
+  }
+  return max_angle >= min_angle_deg;
 }
 
 void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation& obs,

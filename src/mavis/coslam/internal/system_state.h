@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -124,6 +125,14 @@ struct SystemState {
   // Cuts the track associations to points no longer in the map (after erasing many).
   void DropDanglingAssociations();
 };
+
+// A triangulated point the map can use: between min_point_distance_m and max_point_distance_m
+// of every view's centre and, with min_angle_deg > 0, seen under that angle at the point from
+// two of the centres. The triangulation's own angle test is between the observed rays: rays from
+// (almost) one centre that diverge pass it and meet at that centre, where such a point then pins
+// the camera's translation in every later pose solve.
+bool PlausiblePoint(const CoSlamOptions& o, const Eigen::Vector3d& p_world,
+                    std::span<const SE3d> T_cam_world, double min_angle_deg);
 
 // Appends to a history and drops observations older than keep_frames before `frame`.
 void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation& obs,
