@@ -30,5 +30,21 @@ TEST(SlamOptions, NamesTheBadOption) {
   EXPECT_THAT([&] { o.Check(); }, ThrowsMessage<InvalidOptions>(HasSubstr("reinit_after_lost_s")));
 }
 
+TEST(SlamOptions, NamesBadRotationAndRescueOptions) {
+  SlamOptions o;
+  o.align_width_px = 8;  // too small an image to align
+  EXPECT_THAT([&] { o.Check(); }, ThrowsMessage<InvalidOptions>(HasSubstr("align_width_px")));
+  o = SlamOptions{};
+  o.derotate_min_angle_deg = -1.0;
+  EXPECT_THAT([&] { o.Check(); },
+              ThrowsMessage<InvalidOptions>(HasSubstr("derotate_min_angle_deg")));
+  o = SlamOptions{};
+  o.rescue_min_inliers = o.min_pose_inliers - 1;  // would keep frames tracking refuses
+  EXPECT_THAT([&] { o.Check(); }, ThrowsMessage<InvalidOptions>(HasSubstr("rescue_min_inliers")));
+  o = SlamOptions{};
+  o.rescue_radius_px = 0.0;
+  EXPECT_THAT([&] { o.Check(); }, ThrowsMessage<InvalidOptions>(HasSubstr("rescue_radius_px")));
+}
+
 }  // namespace
 }  // namespace mavis::slam

@@ -3,7 +3,8 @@
 # images and times, never a world or a dataset (DESIGN.md section 1).
 find_package(Threads REQUIRED)
 mavis_add_library(slam
-  SRCS slam_options.cc map.cc map_io.cc slam_system.cc internal/track_set.cc
+  SRCS slam_options.cc map.cc map_io.cc slam_system.cc slam_initialisation.cc slam_tracking.cc
+       slam_relocalisation.cc internal/track_set.cc internal/rotation_aligner.cc
        internal/image_descriptors.cc internal/initializer.cc internal/keyframe_policy.cc
        internal/local_mapper.cc internal/point_refinder.cc internal/relocalizer.cc
   DEPS mavis::base mavis::geometry mavis::cameras mavis::features opencv_core opencv_imgproc

@@ -30,6 +30,9 @@ void SlamOptions::Check() const {
   MAVIS_CHECK_OPTION_LE(min_track_ratio, 1.0);
   MAVIS_CHECK_OPTION_GE(min_pose_inliers, 6);
   MAVIS_CHECK_OPTION_GT(pose_huber_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(align_width_px, 16);
+  MAVIS_CHECK_OPTION_GE(align_min_correction_deg, 0.0);
+  MAVIS_CHECK_OPTION_GE(derotate_min_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(keyframe_min_frames, 1);
   MAVIS_CHECK_OPTION_GE(keyframe_baseline_ratio, 0.0);
   MAVIS_CHECK_OPTION_GE(keyframe_old_point_ratio, 0.0);
@@ -54,6 +57,8 @@ void SlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(ba_huber_px, 0.0);
   MAVIS_CHECK_OPTION_GT(redundant_keyframe_ratio, 0.0);
   MAVIS_CHECK_OPTION_LE(redundant_keyframe_ratio, 1.0);
+  MAVIS_CHECK_OPTION_GT(rescue_radius_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(rescue_min_inliers, min_pose_inliers);
   MAVIS_CHECK_OPTION_GE(thumbnail_width_px, 8);
   MAVIS_CHECK_OPTION_GT(max_thumbnail_cost, 0.0);
   MAVIS_CHECK_OPTION_GE(reloc_candidates, 1);

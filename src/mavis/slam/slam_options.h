@@ -63,8 +63,22 @@ struct SlamOptions {
   int outlier_frames_to_false = 10;          // frmNumOutlier
   double max_outlier_ratio = 0.6;
   double min_track_ratio = 0.6;  // fewer surviving mapped tracks: failure
-  int min_pose_inliers = 20;
+  int min_pose_inliers = 12;
   double pose_huber_px = 2.0;
+
+  // Rotation from the images (beyond the thesis; PTAM's small blurry image alignment, see
+  // internal/rotation_aligner.h): every frame, the rotation since the previous frame is also
+  // measured by aligning align_width_px wide blurred images, started from the
+  // constant-velocity prediction and from no motion. When it differs from the prediction by
+  // more than align_min_correction_deg (a shaken multirotor swings 20-30 deg in one frame with
+  // its rate reversing, which no motion model foresees), it replaces the predicted rotation
+  // that starts KLT; smaller corrections keep the prediction, whose translation part is
+  // better. When the rotation between the frames exceeds derotate_min_angle_deg, KLT follows
+  // the tracks from the previous image warped by that rotation (LK's window cannot turn).
+  bool align_rotation = true;
+  int align_width_px = 80;
+  double align_min_correction_deg = 2.0;
+  double derotate_min_angle_deg = 3.0;
 
   // Keyframes
   int keyframe_min_frames = 10;
@@ -109,6 +123,16 @@ struct SlamOptions {
   int refind_keyframes = 10;
   double refind_radius_px = 10.0;
   int refind_max_hamming = 50;
+
+  // Recovery by projection (beyond the thesis; ORB-SLAM's search of the local map by projection
+  // from the motion model): when a frame fails the tracking rules above, the good points of the
+  // newest refind_keyframes keyframes are projected with the predicted pose (the measured
+  // rotation when aligned) and matched by ORB within rescue_radius_px; a robust pose on the
+  // matched corners with rescue_min_inliers inliers keeps the frame TRACKING (tracks restart at
+  // the inliers) instead of LOST, and the motion model is kept.
+  bool rescue_by_projection = true;
+  double rescue_radius_px = 24.0;
+  int rescue_min_inliers = 30;
 
   // Relocalisation
   int thumbnail_width_px = 100;

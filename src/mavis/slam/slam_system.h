@@ -67,7 +67,9 @@ struct StageTimings {
 struct FrameResult {
   Timestamp t_ns = 0;
   TrackingState state = TrackingState::kInitialising;
-  std::string reason;  // empty while tracking; otherwise why initialising / lost
+  // Empty while tracking (a frame kept by re-finding the map by projection says so); otherwise
+  // why initialising / lost.
+  std::string reason;
   bool pose_valid = false;
   SE3d T_map_cam;
   bool is_keyframe = false;

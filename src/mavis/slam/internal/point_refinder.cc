@@ -91,9 +91,10 @@ RefindCandidates PointRefinder::Collect(const Map& map,
   return out;
 }
 
-std::vector<RefoundPoint> PointRefinder::Match(
-    const RefindCandidates& candidates, const SE3d& T_cam_map, const cv::Mat& image,
-    const std::vector<Eigen::Vector2d>& occupied_uv) const {
+std::vector<RefoundPoint> PointRefinder::Match(const RefindCandidates& candidates,
+                                               const SE3d& T_cam_map, const cv::Mat& image,
+                                               const std::vector<Eigen::Vector2d>& occupied_uv,
+                                               double radius_px) const {
   std::vector<RefoundPoint> out;
   if (candidates.point_ids.empty()) return out;
   const double margin_px = options_.tracker.detector.border_px;
@@ -113,7 +114,7 @@ std::vector<RefoundPoint> PointRefinder::Match(
   const QueryFeatures query =
       DetectAndDescribe(image, options_.reloc_max_features, options_.reloc_fast_threshold);
   if (query.descriptors.empty()) return out;
-  const double radius = options_.refind_radius_px;
+  const double radius = radius_px > 0.0 ? radius_px : options_.refind_radius_px;
   PixelGrid corners(image.cols, image.rows, std::max(8.0, radius));
   for (int q = 0; q < static_cast<int>(query.uv_px.size()); ++q) corners.Add(query.uv_px[q], q);
   const double min_d = options_.tracker.min_track_distance_px;

@@ -46,10 +46,12 @@ class PointRefinder {
   RefindCandidates Collect(const Map& map, const std::unordered_set<MapPointId>& tracked) const;
 
   // Matches of the candidates in `image` at pose T_cam_map (uv_px: the projection), at least
-  // min_track_distance_px from every pixel of `occupied_uv` (live tracks) and from each other.
+  // min_track_distance_px from every pixel of `occupied_uv` (live tracks) and from each other,
+  // within `radius_px` of the projection (0: options.refind_radius_px).
   std::vector<RefoundPoint> Match(const RefindCandidates& candidates, const SE3d& T_cam_map,
                                   const cv::Mat& image,
-                                  const std::vector<Eigen::Vector2d>& occupied_uv) const;
+                                  const std::vector<Eigen::Vector2d>& occupied_uv,
+                                  double radius_px = 0.0) const;
 
  private:
   SlamOptions options_;

@@ -1,7 +1,11 @@
 #include "mavis/slam/internal/track_set.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
+
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mavis/base/errors.h"
 
@@ -17,7 +21,8 @@ bool TrackSet::Undistort(const Eigen::Vector2d& uv, Eigen::Vector2d* xn) const {
   return true;
 }
 
-int TrackSet::Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> predicted_uv) {
+int TrackSet::Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> predicted_uv,
+                      const Eigen::Matrix3d* H_cur_prev) {
   MAVIS_CHECK(predicted_uv.empty() || predicted_uv.size() == tracks_.size());
   klt_.BuildPyramid(image, &pyramid_);
   int lost = 0;
@@ -25,8 +30,23 @@ int TrackSet::Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> pre
     std::vector<Eigen::Vector2d> prev_uv;
     prev_uv.reserve(tracks_.size());
     for (const Track& t : tracks_) prev_uv.push_back(t.uv_px);
+    const features::KltPyramid* from = &prev_pyramid_;
+    if (H_cur_prev != nullptr && !prev_image_.empty()) {
+      // warped(H x) = prev(x): a track at x in the previous image is at H x in the warped one,
+      // with its window turned as the view turned.
+      cv::Mat H, warped;
+      cv::eigen2cv(*H_cur_prev, H);
+      cv::warpPerspective(prev_image_, warped, H, prev_image_.size(), cv::INTER_LINEAR,
+                          cv::BORDER_REPLICATE);
+      klt_.BuildPyramid(warped, &warped_pyramid_);
+      from = &warped_pyramid_;
+      for (Eigen::Vector2d& uv : prev_uv) {
+        const Eigen::Vector3d x = *H_cur_prev * uv.homogeneous();
+        if (std::abs(x.z()) > 1e-9) uv = x.hnormalized();
+      }
+    }
     const std::vector<features::KltPoint> result =
-        klt_.Track(prev_pyramid_, pyramid_, prev_uv, predicted_uv);
+        klt_.Track(*from, pyramid_, prev_uv, predicted_uv);
     std::vector<Track> alive;
     alive.reserve(tracks_.size());
     for (size_t i = 0; i < tracks_.size(); ++i) {
@@ -46,6 +66,7 @@ int TrackSet::Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> pre
     tracks_.clear();
   }
   std::swap(prev_pyramid_, pyramid_);
+  image.copyTo(prev_image_);
   return lost;
 }
 

@@ -32,8 +32,13 @@ class TrackSet {
   TrackSet(const features::FeatureTrackerOptions& options, const CameraModel* camera);
 
   // Builds the pyramid of `image` and follows the live tracks into it; `predicted_uv` is empty
-  // or one start pixel per track. Returns the number of tracks lost.
-  int Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> predicted_uv);
+  // or one start pixel per track. With `H_cur_prev` (a pixel homography from the previous image
+  // into this one, e.g. K R K^-1 of the predicted rotation) the previous image is first warped
+  // by it and the tracks are followed from the warped image: LK models a translation of its
+  // window only, and a roll of 10-30 deg between frames turns the window's content beyond what
+  // it converges on. Returns the number of tracks lost.
+  int Advance(const cv::Mat& image, std::span<const Eigen::Vector2d> predicted_uv,
+              const Eigen::Matrix3d* H_cur_prev = nullptr);
   // New corners in the empty cells of `image` (the image of the last Advance).
   int Detect(const cv::Mat& image);
   // A track at a given pixel of the last image (relocalisation). False if it cannot be
@@ -58,6 +63,8 @@ class TrackSet {
   features::KltTracker klt_;
   features::KltPyramid prev_pyramid_;
   features::KltPyramid pyramid_;
+  features::KltPyramid warped_pyramid_;
+  cv::Mat prev_image_;  // the image of prev_pyramid_ (for the warp)
   std::vector<Track> tracks_;
   features::TrackId next_id_ = 1;
 };
