@@ -10,6 +10,6 @@ endfunction()
 # One file per bench group (bench/<group>.cmake), each with one owner.
 foreach(group geometry cameras io_euroc io_formats eval sim_render sim_vehicles sim_world
               geometry_two_view geometry_optimization features vo slam fusion control recon mvs
-              nbv coslam drone_flight pipelines flight)
+              nbv coslam drone_flight pipelines flight plan_flight)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${group}.cmake OPTIONAL)
 endforeach()
