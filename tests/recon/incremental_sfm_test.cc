@@ -1,5 +1,7 @@
 #include "mavis/recon/incremental_sfm.h"
 
+#include <random>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -89,6 +91,63 @@ TEST(IncrementalSfm, NamesTheImageThatCannotRegister) {
   ASSERT_EQ(result.report.unregistered.size(), 1u);
   EXPECT_THAT(result.report.unregistered[0], ::testing::HasSubstr("image5.png"));
   EXPECT_FALSE(result.model.images[5].registered);
+}
+
+// Descriptors for the synthetic keypoints: every point has a random unit descriptor, seen with
+// noise in each image (sigma `noise` per component before normalisation); clutter is random.
+void AddDescriptors(testing::SyntheticScene* scene, double noise, std::uint64_t seed,
+                    bool unrelated = false) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> gauss(0.0f, 1.0f);
+  const auto normalise = [](cv::Mat row) { cv::normalize(row, row); };
+  cv::Mat point_descriptors(static_cast<int>(scene->points_world.size()), 128, CV_32F);
+  for (int r = 0; r < point_descriptors.rows; ++r) {
+    for (int k = 0; k < 128; ++k) point_descriptors.at<float>(r, k) = std::abs(gauss(rng));
+    normalise(point_descriptors.row(r));
+  }
+  for (std::size_t i = 0; i < scene->problem.images.size(); ++i) {
+    SfmImage& image = scene->problem.images[i];
+    image.descriptors.create(static_cast<int>(image.uv_px.size()), 128, CV_32F);
+    for (int f = 0; f < image.descriptors.rows; ++f) {
+      const int point = scene->point_of_feature[i][f];
+      for (int k = 0; k < 128; ++k) {
+        const float base = point >= 0 && !unrelated ? point_descriptors.at<float>(point, k)
+                                                    : std::abs(gauss(rng)) / 11.3f;
+        image.descriptors.at<float>(f, k) =
+            std::max(0.0f, base + static_cast<float>(noise) * gauss(rng));
+      }
+      normalise(image.descriptors.row(f));
+    }
+  }
+}
+
+// An image without a single verified match registers by matching its descriptors against the
+// model's points (SfmOptions::active_search); with descriptors unrelated to the points it must
+// stay out (the ratio test and the PnP minimum reject chance matches).
+TEST(IncrementalSfm, RegistersAnImageWithoutMatchesByItsDescriptors) {
+  testing::SyntheticSceneOptions so;
+  so.num_images = 6;
+  testing::SyntheticScene scene = testing::MakeSyntheticScene(so);
+  std::erase_if(scene.problem.pairs,
+                [](const ImagePairMatches& p) { return p.image1 == 5 || p.image2 == 5; });
+  AddDescriptors(&scene, 0.02, 7);
+  const SfmResult result = RunIncrementalSfm(scene.problem, {});
+  ASSERT_TRUE(result.report.success) << result.report.message;
+  EXPECT_EQ(result.report.num_registered, 6);
+  EXPECT_TRUE(result.model.images[5].registered);
+  const SfmAccuracy accuracy = EvaluateSfm(result.model, Truth(scene));
+  ASSERT_TRUE(accuracy.ok) << accuracy.message;
+  EXPECT_LT(accuracy.max_center_error, 0.01);
+  EXPECT_LT(accuracy.max_rotation_error_deg, 0.05);
+
+  SfmOptions off;
+  off.active_search = false;
+  EXPECT_EQ(RunIncrementalSfm(scene.problem, off).report.num_registered, 5);
+
+  AddDescriptors(&scene, 0.02, 7, /*unrelated=*/true);
+  const SfmResult unrelated = RunIncrementalSfm(scene.problem, {});
+  EXPECT_EQ(unrelated.report.num_registered, 5);
+  EXPECT_FALSE(unrelated.model.images[5].registered);
 }
 
 // With a PnP minimum no image can reach, every image after the initial pair must come in through

@@ -149,6 +149,7 @@ ReconRunResult RunRecon(const fs::path& images_or_dataset, const ReconRunOptions
       image.camera_index = input.image_camera[i];
       image.uv_px = features[i].uv_px;
       image.colors = features[i].colors;
+      image.descriptors = features[i].descriptors;
       problem.images.push_back(std::move(image));
     }
     recon::SfmResult sfm;

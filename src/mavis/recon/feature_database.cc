@@ -14,6 +14,9 @@ void SiftOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(max_features, 0);
   MAVIS_CHECK_OPTION_GE(min_features, 0);
   MAVIS_CHECK_OPTION_GT(contrast_threshold, 0.0);
+  MAVIS_CHECK_OPTION_GT(min_features_contrast_scale, 0.0);
+  MAVIS_CHECK_OPTION_GE(foreground_min_grey, 0);
+  MAVIS_CHECK_OPTION_GE(foreground_dilate_px, 0);
   MAVIS_CHECK_OPTION_GT(edge_threshold, 0.0);
   MAVIS_CHECK_OPTION_GT(num_octave_layers, 0);
   MAVIS_CHECK_OPTION_GE(num_threads, 0);
@@ -28,17 +31,28 @@ ImageFeatures DetectSiftFeatures(const cv::Mat& image, const SiftOptions& option
   } else {
     grey = image;
   }
+  cv::Mat mask;
+  if (options.foreground_min_grey > 0) {
+    cv::threshold(grey, mask, options.foreground_min_grey - 1, 255, cv::THRESH_BINARY);
+    if (options.foreground_dilate_px > 0) {
+      const int k = 2 * options.foreground_dilate_px + 1;
+      cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+    }
+  }
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create(options.max_features, options.num_octave_layers,
                                             options.contrast_threshold, options.edge_threshold);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  sift->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
+  sift->detectAndCompute(grey, mask.empty() ? cv::noArray() : cv::InputArray(mask), keypoints,
+                         descriptors);
   if (static_cast<int>(keypoints.size()) < options.min_features) {
     sift = cv::SIFT::create(options.max_features, options.num_octave_layers,
-                            0.25 * options.contrast_threshold, options.edge_threshold);
+                            options.min_features_contrast_scale * options.contrast_threshold,
+                            options.edge_threshold);
     keypoints.clear();
     descriptors.release();
-    sift->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
+    sift->detectAndCompute(grey, mask.empty() ? cv::noArray() : cv::InputArray(mask), keypoints,
+                           descriptors);
   }
   // OpenCV keeps the n best by response but may return ties beyond n; and it can emit the same
   // location twice with different orientations, which is fine for matching (the ratio test

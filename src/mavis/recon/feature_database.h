@@ -24,6 +24,13 @@ struct SiftOptions {
   // An image with fewer keypoints is detected again at a quarter of the contrast threshold
   // (dark, weakly textured objects such as Middlebury's dino give ~200 at 0.02); 0: never.
   int min_features = 1000;
+  double min_features_contrast_scale = 0.25;  // of contrast_threshold for that second pass
+  // Foreground mask for objects before a dark background (Middlebury): detect only where a
+  // pixel brighter than this grey level lies within foreground_dilate_px, so that the lower
+  // contrast threshold finds the object's faint texture rather than the background's noise.
+  // 0: no mask.
+  int foreground_min_grey = 0;
+  int foreground_dilate_px = 6;
   double edge_threshold = 10.0;
   int num_octave_layers = 3;
   bool root_sift = true;

@@ -87,6 +87,7 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
   // A failed image is retried only once it sees more of the model than when it failed.
   std::vector<int> visible_at_failure(n, 0);
   std::vector<char> two_view_tried(n, 0);
+  std::vector<char> active_search_tried(n, 0);
   int registered_at_global = mapper.num_registered();
   while (true) {
     int best = -1, best_visible = 0;
@@ -114,7 +115,29 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
       // No image sees enough of the model for PnP: register from the two-view geometry with a
       // registered neighbour (each image once per model growth), most visible points first.
       best = -1;
-      if (options.two_view_registration) {
+      if (options.active_search && mapper.has_descriptors()) {
+        // 2D-3D matching first: every registered view of a point votes for it, so it does not
+        // hinge on one neighbour's pair geometry as the two-view path does.
+        std::vector<int> order;
+        for (int i = 0; i < n; ++i) {
+          if (!mapper.registered(i) && !active_search_tried[i]) order.push_back(i);
+        }
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          return mapper.NumVisiblePoints(a) > mapper.NumVisiblePoints(b);
+        });
+        for (const int i : order) {
+          active_search_tried[i] = 1;
+          const PnpResult r = mapper.RegisterByActiveSearch(i);
+          if (r.success) {
+            spdlog::debug("sfm: image {} registered by {}", i, r.message);
+            best = i;
+            break;
+          }
+          spdlog::debug("sfm: image {} not registered by 2D-3D matching: {}", i, r.message);
+          last_failure[i] = r.message;
+        }
+      }
+      if (best < 0 && options.two_view_registration) {
         std::vector<int> order;
         for (int i = 0; i < n; ++i) {
           if (!mapper.registered(i) && !two_view_tried[i]) order.push_back(i);
@@ -137,7 +160,9 @@ void RegisterRemaining(internal::SfmMapper& mapper, const SfmOptions& options,
       if (best < 0) break;
     }
     std::fill(two_view_tried.begin(), two_view_tried.end(), 0);
+    std::fill(active_search_tried.begin(), active_search_tried.end(), 0);
     t0 = Clock::now();
+    if (options.projection_search) mapper.ExtendByProjection(best);
     mapper.TriangulateImage(best);
     report.timings.triangulation_s += SecondsSince(t0);
     t0 = Clock::now();
@@ -320,6 +345,12 @@ void SfmOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(pnp_max_error_px, 0.0);
   MAVIS_CHECK_OPTION_GT(max_registration_attempts, 0);
   MAVIS_CHECK_OPTION_GE(min_two_view_scale_points, 3);
+  MAVIS_CHECK_OPTION_GT(active_search_max_ratio, 0.0);
+  MAVIS_CHECK_OPTION_GT(active_search_max_distance, 0.0);
+  MAVIS_CHECK_OPTION_GE(active_search_min_inliers, 4);
+  MAVIS_CHECK_OPTION_GT(projection_search_px, 0.0);
+  MAVIS_CHECK_OPTION_GT(projection_search_max_ratio, 0.0);
+  MAVIS_CHECK_OPTION_GT(projection_search_max_distance, 0.0);
   MAVIS_CHECK_OPTION_GE(max_merged_models, 0);
   MAVIS_CHECK_OPTION_GT(merge_max_rotation_spread_deg, 0.0);
   MAVIS_CHECK_OPTION_GT(max_reprojection_error_px, 0.0);

@@ -4,7 +4,8 @@
 //  1. two-view initialisation on the verified pair with the most triangulated points among the
 //     pairs with enough parallax (geometry/two_view_geometry.h, E or H);
 //  2. next-best-view registration: the unregistered image that sees the most triangulated tracks,
-//     by PnP RANSAC (geometry/pnp.h); when none sees enough of them, from the relative pose to a
+//     by PnP RANSAC (geometry/pnp.h); when none sees enough of them, by 2D-3D matching of an
+//     image's descriptors against the model's points, else from the relative pose to a
 //     registered neighbour with the scale from the few model points the image sees;
 //  3. triangulation of the tracks the new image completes, and continuation of the tracks it
 //     extends (reprojection check);
@@ -51,6 +52,28 @@ struct SfmOptions {
   // sees (at least this many must then reproject within pnp_max_error_px).
   bool two_view_registration = true;
   int min_two_view_scale_points = 4;
+  // When no image sees min_pnp_inliers model points through its tracks (and the images carry
+  // descriptors): match an image's descriptors against those of the model's points (nearest
+  // point, ratio test against the second nearest point, distance bound), P3P RANSAC on these
+  // with its tracks' correspondences (at least active_search_min_inliers), then the search by
+  // projection below; the image registers when min_pnp_inliers agree. Unlike the two-view path
+  // it needs no single well-matched neighbour: every registered view of a point votes.
+  bool active_search = true;
+  double active_search_max_ratio = 0.8;
+  double active_search_max_distance = 0.7;
+  // Low because the search by projection confirms the pose (dinoSR0006 has 9; docs/recon.md).
+  int active_search_min_inliers = 8;
+  // After a pose is found (any path): model points that project within projection_search_px of
+  // a feature of the image whose descriptor is the nearest of those around and within
+  // projection_search_max_distance (ratio projection_search_max_ratio to the second nearest)
+  // join that feature's track when they reproject within pnp_max_error_px (the 2D-3D
+  // registration above always runs the search, for its inlier count). Off: on the Middlebury
+  // rings the extended tracks worsen the poses (templeSparseRing 0.30 -> 0.74 deg), the added
+  // observations being largely silhouette features that move with the view (docs/recon.md).
+  bool projection_search = false;
+  double projection_search_px = 6.0;
+  double projection_search_max_ratio = 0.9;
+  double projection_search_max_distance = 0.8;
   // When images remain that neither path can register (links of the overlap graph too weak to
   // carry the scale): grow a second model from the best pair among them and merge it into the
   // first by the similarity its common images and seam pairs give (internal/model_merge.h),

@@ -47,7 +47,7 @@ struct MatchingOptions {
   // geometry is refitted and the matching repeated guided_rounds times (0: off). On
   // dinoSparseRing it doubles the matches of the weak links but about half of the added ones
   // are wrong (the geometry of a 16-match pair is too loose), and the models get worse
-  // (docs/recon.md, "Known gap").
+  // (docs/recon.md, "dinoSparseRing").
   int guided_rounds = 0;
   double guided_max_error_px = 2.0;
   double guided_max_ratio = 0.8;

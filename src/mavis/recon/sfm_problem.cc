@@ -13,6 +13,10 @@ void SfmProblem::CheckConsistent() const {
                 "image {} camera {}", image.name, image.camera_index);
     MAVIS_CHECK(image.colors.empty() || image.colors.size() == image.uv_px.size(), "image {}",
                 image.name);
+    MAVIS_CHECK(image.descriptors.empty() ||
+                    (image.descriptors.rows == static_cast<int>(image.uv_px.size()) &&
+                     image.descriptors.type() == CV_32F && image.descriptors.isContinuous()),
+                "image {} descriptors", image.name);
   }
   for (const ImagePairMatches& pair : pairs) {
     MAVIS_CHECK(pair.image1 >= 0 && pair.image1 < num_images && pair.image2 >= 0 &&

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "mavis/geometry/point_cloud.h"
 #include "mavis/geometry/sparse_model.h"
@@ -22,6 +23,9 @@ struct SfmImage {
   int camera_index = 0;                // into SfmProblem::cameras
   std::vector<Eigen::Vector2d> uv_px;  // keypoints, OpenCV pixel convention
   std::vector<Rgb8> colors;            // empty, or one per keypoint
+  // Empty, or one CV_32F row of unit norm per keypoint (feature_database.h): lets the mapper
+  // match an image against the model's points directly (SfmOptions::active_search).
+  cv::Mat descriptors;
 };
 
 struct SfmProblem {

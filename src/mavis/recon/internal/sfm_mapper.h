@@ -43,6 +43,15 @@ class SfmMapper {
   // points it sees give the baseline length. Succeeds when at least min_points of them then
   // reproject within pnp_max_error_px; the result's inliers count those points.
   PnpResult RegisterFromNeighbor(int image, int min_points);
+  // Whether every image carries one descriptor per keypoint (SfmImage::descriptors).
+  bool has_descriptors() const { return has_descriptors_; }
+  // Registration by 2D-3D matching of the image's descriptors against the model's points
+  // (SfmOptions::active_search), then the search by projection; registers it and attaches the
+  // matched features to the points' tracks on success.
+  PnpResult RegisterByActiveSearch(int image);
+  // Search by projection for a registered image (SfmOptions::projection_search): attaches its
+  // features to the tracks of the model points they match. Returns the observations added.
+  int ExtendByProjection(int image);
   // Relative pose T_2_1 (|t| = 1) of verified pair `pair` from its two-view geometry, camera 1
   // being `first` (one of the pair's images); nullopt when the geometry fails.
   std::optional<SE3d> RelativePose(int pair, int first) const;
@@ -70,6 +79,20 @@ class SfmMapper {
 
  private:
   double ErrorPx(int image, int feature, const Eigen::Vector3d& point) const;
+  // (feature, track) correspondences of an image with the model's points.
+  using Correspondences = std::vector<std::pair<int, int>>;
+  // Nearest model point of each feature by descriptor, with the ratio test against the second
+  // nearest point; one feature per point (the closest).
+  Correspondences MatchToModel(int image) const;
+  // Features around the projections of the model points under T_cam_world whose descriptor
+  // matches the point (SfmOptions::projection_search_*); skips the points in `skip_tracks`.
+  Correspondences SearchByProjection(int image, const SE3d& T_cam_world,
+                                     const std::vector<char>& skip_tracks) const;
+  // Smallest descriptor distance between a feature and a track's active observations.
+  double DescriptorDistance(int image, int feature, int track) const;
+  // Makes (image, feature) an active observation of track: the feature's own track, or it joins
+  // the track when it has none and the track has no observation in the image yet.
+  bool Attach(int image, int feature, int track);
   // Makes the image's observations of triangulated points that agree with its pose active.
   void ActivateAgreeingObservations(int image, const std::vector<int>& features);
   bool TriangulateTrack(int track);
@@ -80,6 +103,7 @@ class SfmMapper {
   FeatureTracks tracks_;
   std::vector<std::vector<Eigen::Vector2d>> x_;  // normalised keypoints
   std::vector<double> focal_;                    // mean focal of each image's camera
+  bool has_descriptors_ = false;
   double mean_focal_ = 1.0;
   std::vector<char> registered_;
   std::vector<char> has_prior_;
