@@ -12,6 +12,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/eval/model_accuracy.h"
+#include "mavis/eval/observable_surface.h"
 #include "mavis/io/ply.h"
 
 #include "commands/commands.h"
@@ -122,15 +123,32 @@ struct ModelArgs {
   eval::ModelAccuracyOptions options;
   std::string json;
   std::string accuracy_reference;
+  std::string observable_in;
 };
 
 void RunEvalModel(const ModelArgs& args) {
   args.options.Check();
   const TriangleMesh model = io::ReadPlyMesh(args.model);
   if (model.vertices.empty()) throw InputError(args.model, 0, "the model has no vertices");
-  const TriangleMesh gt = io::ReadPlyMesh(args.ground_truth);
+  TriangleMesh gt = io::ReadPlyMesh(args.ground_truth);
   if (gt.triangles.empty()) {
     throw InputError(args.ground_truth, 0, "the ground truth must be a mesh with faces");
+  }
+  if (!args.observable_in.empty()) {
+    const TriangleMesh scene = io::ReadPlyMesh(args.observable_in);
+    if (scene.triangles.empty()) {
+      throw InputError(args.observable_in, 0, "the scene for --observable-in must have faces");
+    }
+    eval::ObservableSurface observable = eval::ExtractObservableSurface(gt, scene);
+    fmt::print(
+        "observable    {:.1f} of {:.1f} m^2 of the ground truth ({:.1f} %) touch the free "
+        "space of {}\n",
+        observable.observable_area_m2, observable.target_area_m2,
+        100.0 * observable.observable_fraction(), args.observable_in);
+    if (observable.mesh.triangles.empty()) {
+      throw InputError(args.ground_truth, 0, "no face of the ground truth is observable");
+    }
+    gt = std::move(observable.mesh);
   }
   TriangleMesh reference;
   if (!args.accuracy_reference.empty()) {
@@ -153,6 +171,7 @@ void RunEvalModel(const ModelArgs& args) {
   if (!args.json.empty()) {
     const nlohmann::json j = {{"model", args.model},
                               {"ground_truth", args.ground_truth},
+                              {"observable_in", args.observable_in},
                               {"tau_m", a.tau_m},
                               {"sample_spacing_m", a.sample_spacing_m},
                               {"mean_m", a.mean_m},
@@ -192,6 +211,10 @@ void AddModelCommand(CLI::App* eval) {
       ->capture_default_str();
   cmd->add_option("--accuracy-reference", args->accuracy_reference,
                   "measure accuracy against this mesh (e.g. the whole scene) instead")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--observable-in", args->observable_in,
+                  "keep only the ground truth a camera could see in this scene (PLY with the "
+                  "ground; docs/eval.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--seed", args->options.seed, "sampling seed")->capture_default_str();
   cmd->add_option("--json", args->json, "also write the numbers to this JSON file");

@@ -15,6 +15,7 @@
 #include "commands/commands.h"
 #include "mavis/base/errors.h"
 #include "mavis/pipelines/active_model.h"
+#include "mavis/pipelines/capture_plan_model.h"
 #include "mavis/pipelines/run_folder.h"
 
 namespace mavis::apps {
@@ -25,6 +26,7 @@ struct ModelArgs {
   std::string out;
   int iterations = -1;  // < 0: the scenario's
   bool overwrite = false;
+  std::string baseline;  // non-empty: fly this hand-designed plan (or "all") instead of the loop
 };
 
 int Line(const YAML::Node& node) { return node.Mark().line + 1; }
@@ -63,13 +65,28 @@ pipelines::ActiveModelOptions LoadScenario(const std::filesystem::path& file) {
     throw InputError(file, 0, e.what());
   }
   if (!root.IsMap()) throw InputError(file, 0, "expected a map at the top level");
-  RejectUnknownKeys(
-      root,
-      {"name", "scene_seed", "texel_scale", "initial_views", "circle_radius_m", "circle_height_m",
-       "look_at", "max_iterations", "views_per_iteration", "min_coverage_gain",
-       "region_half_size_m", "tau_m", "selection", "match_neighbors", "max_features", "image_scale",
-       "poisson_depth", "safety_margin_m", "plane_spacing_m"},
-      file, "the scenario");
+  RejectUnknownKeys(root,
+                    {"name",
+                     "scene_seed",
+                     "texel_scale",
+                     "initial_views",
+                     "circle_radius_m",
+                     "circle_height_m",
+                     "look_at",
+                     "max_iterations",
+                     "views_per_iteration",
+                     "min_coverage_gain",
+                     "region_half_size_m",
+                     "region_half_size_y_m",
+                     "tau_m",
+                     "selection",
+                     "match_neighbors",
+                     "max_features",
+                     "image_scale",
+                     "poisson_depth",
+                     "safety_margin_m",
+                     "plane_spacing_m"},
+                    file, "the scenario");
   pipelines::ActiveModelOptions o;
   Read(root, "scene_seed", file, &o.scene_seed);
   Read(root, "texel_scale", file, &o.texel_scale);
@@ -86,6 +103,7 @@ pipelines::ActiveModelOptions LoadScenario(const std::filesystem::path& file) {
   Read(root, "views_per_iteration", file, &o.views_per_iteration);
   Read(root, "min_coverage_gain", file, &o.min_coverage_gain);
   Read(root, "region_half_size_m", file, &o.region_half_size_m);
+  Read(root, "region_half_size_y_m", file, &o.region_half_size_y_m);
   Read(root, "tau_m", file, &o.tau_m);
   Read(root, "match_neighbors", file, &o.match_neighbors);
   Read(root, "max_features", file, &o.sift.max_features);
@@ -103,22 +121,66 @@ pipelines::ActiveModelOptions LoadScenario(const std::filesystem::path& file) {
   return o;
 }
 
+// The thesis' Tables 6.2/6.3: each baseline plan through the same reconstruction and evaluation.
+void RunBaselines(const ModelArgs& args, const pipelines::ActiveModelOptions& options) {
+  std::vector<nbv::BaselinePlanKind> kinds;
+  if (args.baseline == "all") {
+    kinds = nbv::AllBaselinePlanKinds();
+  } else {
+    kinds = {nbv::ParseBaselinePlanKind(args.baseline)};
+  }
+  pipelines::PrepareRunFolder(args.out, args.overwrite);
+  std::string table =
+      "plan,images,registered,path_m,min_distance_m,mean_m,rms_m,completeness_tau,"
+      "completeness_2tau,observable_completeness_tau,observable_completeness_2tau,recon_s,"
+      "wall_s,failure\n";
+  for (nbv::BaselinePlanKind kind : kinds) {
+    const pipelines::CapturePlanModelResult r = pipelines::RunBaselineModel(options, kind);
+    pipelines::WriteCapturePlanModelRun(std::filesystem::path(args.out) / r.name, r);
+    table += fmt::format(
+        "{},{},{},{:.1f},{:.2f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.1f},{:.1f},{}\n",
+        r.name, r.T_world_cams.size(), r.num_registered, r.path_length_m, r.min_distance_to_scene_m,
+        r.accuracy.mean_m, r.accuracy.rms_m, r.accuracy.completeness_tau,
+        r.accuracy.completeness_2tau, r.observable.completeness_tau, r.observable.completeness_2tau,
+        r.recon_s, r.wall_s, r.failure);
+    pipelines::WriteTextFile(std::filesystem::path(args.out) / "baselines.csv", table);
+    if (!r.failure.empty()) {
+      fmt::print("{}: {} images, reconstruction failed: {}\n", r.name, r.T_world_cams.size(),
+                 r.failure);
+      continue;
+    }
+    fmt::print(
+        "{}: {} images, path {:.0f} m (closest approach {:.2f} m): mean {:.3f} m, RMS {:.3f} m, "
+        "completeness of the observable surface {:.1f}% / {:.1f}% at tau / 2 tau (of all {:.1f}% "
+        "/ {:.1f}%); wall {:.0f} s\n",
+        r.name, r.T_world_cams.size(), r.path_length_m, r.min_distance_to_scene_m,
+        r.accuracy.mean_m, r.accuracy.rms_m, 100.0 * r.observable.completeness_tau,
+        100.0 * r.observable.completeness_2tau, 100.0 * r.accuracy.completeness_tau,
+        100.0 * r.accuracy.completeness_2tau, r.wall_s);
+  }
+}
+
 void RunModelCommand(const ModelArgs& args) {
   pipelines::ActiveModelOptions options = LoadScenario(args.scenario);
   if (args.iterations >= 0) options.max_iterations = args.iterations;
   options.Check();  // before the run folder is made
+  if (!args.baseline.empty()) {
+    RunBaselines(args, options);
+    return;
+  }
   pipelines::PrepareRunFolder(args.out, args.overwrite);
   const pipelines::ActiveModelResult result = pipelines::RunActiveModel(options);
   pipelines::WriteActiveModelRun(args.out, result);
   const pipelines::ActiveIteration& last = result.iterations.back();
   fmt::print(
       "{} images, flight {:.0f} m (closest approach {:.2f} m), {} iteration(s): {}\n"
-      "final model: mean {:.3f} m, RMS {:.3f} m, completeness {:.1f}% / {:.1f}% at {:.3f} / "
-      "{:.3f} m; wall {:.0f} s\n",
+      "final model: mean {:.3f} m, RMS {:.3f} m, completeness of the observable surface {:.1f}% "
+      "/ {:.1f}% at {:.3f} / {:.3f} m (of the whole mesh {:.1f}% / {:.1f}%); wall {:.0f} s\n",
       result.T_world_cams.size(), result.flight_length_m, result.min_distance_to_scene_m,
       result.iterations.size() - 1, result.stop_reason, last.accuracy.mean_m, last.accuracy.rms_m,
-      100.0 * last.accuracy.completeness_tau, 100.0 * last.accuracy.completeness_2tau,
-      last.accuracy.tau_m, 2.0 * last.accuracy.tau_m, result.wall_s);
+      100.0 * last.observable.completeness_tau, 100.0 * last.observable.completeness_2tau,
+      last.accuracy.tau_m, 2.0 * last.accuracy.tau_m, 100.0 * last.accuracy.completeness_tau,
+      100.0 * last.accuracy.completeness_2tau, result.wall_s);
 }
 
 }  // namespace
@@ -133,6 +195,9 @@ void RegisterModelCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "run folder")->required();
   cmd->add_option("--iterations", args->iterations, "plans to fly (default: the scenario's)");
   cmd->add_flag("--overwrite", args->overwrite, "write into an existing run folder");
+  cmd->add_option("--baseline", args->baseline,
+                  "fly a hand-designed plan instead of the loop: grid_downward, "
+                  "grid_multi_angle, rectangle_dense, rectangle_sparse, two_circles or all");
   cmd->callback([args] { RunModelCommand(*args); });
 }
 

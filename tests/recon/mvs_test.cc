@@ -5,6 +5,7 @@
 #include <random>
 #include <set>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
@@ -349,6 +350,72 @@ TEST(DenseReconstructionTest, BadInputsHaveClearMessages) {
   }
   options.max_neighbors = 0;
   EXPECT_THROW(ReconstructDense(TwoViewModel(30), {image, image}, options), InvalidOptions);
+}
+
+}  // namespace
+}  // namespace mavis::recon
+
+namespace mavis::recon {
+namespace {
+
+TEST(DenseReconstructionTest, ReusesTheDepthMapsOfUnchangedViews) {
+  const TestPlane tp;
+  const std::vector<Eigen::Vector3d> t_cam_world = {
+      {0.0, 0.0, 0.0}, {-0.5, 0.0, 0.0}, {0.4, -0.2, 0.0}};
+  SparseModel model;
+  SparseCamera cam;
+  cam.width = 320;
+  cam.height = 240;
+  cam.fx = cam.fy = 300;
+  cam.cx = 159.5;
+  cam.cy = 119.5;
+  model.cameras.push_back(cam);
+  std::vector<cv::Mat> images;
+  for (std::size_t i = 0; i < t_cam_world.size(); ++i) {
+    SparseImage image;
+    image.id = static_cast<std::uint32_t>(i + 1);
+    image.name = fmt::format("{}.png", i);
+    image.registered = true;
+    image.T_cam_world = SE3d(SO3d(), t_cam_world[i]);
+    model.images.push_back(image);
+    images.push_back(RenderPlane(tp, Eigen::Matrix3d::Identity(), t_cam_world[i]));
+  }
+  // Sparse points on the plane, seen by every view.
+  for (int p = 0; p < 64; ++p) {
+    const Eigen::Vector2d uv(70.0 + 25.0 * (p % 8), 40.0 + 22.0 * (p / 8));
+    SparsePoint point;
+    point.id = p + 1;
+    point.point_world = kCamera.Ray(uv) / tp.InverseDepth(uv);
+    for (SparseImage& image : model.images) {
+      point.track.push_back({image.id, static_cast<std::uint32_t>(image.observations.size())});
+      image.observations.push_back({Eigen::Vector2d::Zero(), point.id});
+    }
+    model.points.push_back(point);
+  }
+  DenseOptions options;
+  options.build_surface = false;
+  options.keep_depth_maps = true;
+  options.num_threads = 1;
+  const DenseResult first = ReconstructDense(model, images, options);
+  ASSERT_EQ(first.num_solved_images(), 3);
+  for (const DepthMeshStats& s : first.images) EXPECT_FALSE(s.reused);
+  ASSERT_GT(first.fused_points.size(), 1000u);
+
+  const DenseResult second = ReconstructDense(model, images, options, {}, &first.depth_maps);
+  for (const DepthMeshStats& s : second.images) EXPECT_TRUE(s.reused);
+  EXPECT_EQ(second.fused_points.size(), first.fused_points.size());
+  for (std::size_t i = 0; i < first.depth_maps.size(); ++i) {
+    EXPECT_EQ(cv::norm(first.depth_maps[i].depth, second.depth_maps[i].depth, cv::NORM_INF), 0.0);
+  }
+
+  // A view whose pose changed is solved again; the others are not.
+  SparseModel moved = model;
+  moved.images[2].T_cam_world = SE3d(SO3d(), t_cam_world[2] + Eigen::Vector3d(0.01, 0.0, 0.0));
+  const DenseResult third = ReconstructDense(moved, images, options, {}, &first.depth_maps);
+  EXPECT_TRUE(third.images[0].reused);
+  EXPECT_TRUE(third.images[1].reused);
+  EXPECT_FALSE(third.images[2].reused);
+  EXPECT_TRUE(third.images[2].solved);
 }
 
 }  // namespace

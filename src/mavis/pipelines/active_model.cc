@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,12 +14,10 @@
 #include <spdlog/spdlog.h>
 
 #include "mavis/base/errors.h"
-#include "mavis/cameras/pinhole_camera.h"
 #include "mavis/nbv/coverage_confidence.h"
-#include "mavis/recon/sfm_problem.h"
-#include "mavis/sim/camera_renderer.h"
-#include "mavis/sim/gl_renderer.h"
-#include "mavis/sim/scene_generators.h"
+#include "mavis/pipelines/internal/capture_reconstruction.h"
+#include "mavis/pipelines/internal/structure_studio.h"
+#include "mavis/pipelines/plan_flight.h"
 
 namespace mavis::pipelines {
 namespace {
@@ -30,110 +29,12 @@ double SecondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-TriangleMesh ToMesh(const sim::WorldMesh& w) {
-  TriangleMesh mesh;
-  mesh.vertices = w.vertices;
-  mesh.triangles = w.triangles;
-  return mesh;
-}
-
-// Images, their features and the verified pairs so far: each reconstruction only adds the new
-// images' features and the pairs they form.
-struct CaptureState {
-  std::vector<cv::Mat> images;
-  std::vector<SE3d> T_world_cams;
-  std::vector<recon::ImageFeatures> features;
-  std::map<std::pair<int, int>, recon::ImagePairMatches> pairs;
-};
-
-SparseCamera MakeSparseCamera(const nbv::CameraView& c) {
-  SparseCamera camera;
-  camera.id = 1;
-  camera.width = c.width;
-  camera.height = c.height;
-  camera.fx = c.fx;
-  camera.fy = c.fy;
-  camera.cx = c.cx;
-  camera.cy = c.cy;
-  return camera;
-}
-
-// Pairs (i, j), i < j, of each image with its nearest views whose optical axes agree.
-std::vector<std::pair<int, int>> PosePairs(const std::vector<SE3d>& T_world_cams, int neighbors,
-                                           double max_axis_angle_deg) {
-  const double cos_max = std::cos(max_axis_angle_deg * kPi / 180.0);
-  std::vector<std::pair<int, int>> pairs;
-  const int n = static_cast<int>(T_world_cams.size());
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d axis_i = T_world_cams[i].rotation() * Eigen::Vector3d::UnitZ();
-    std::vector<std::pair<double, int>> near;
-    for (int j = 0; j < n; ++j) {
-      if (j == i) continue;
-      const Eigen::Vector3d axis_j = T_world_cams[j].rotation() * Eigen::Vector3d::UnitZ();
-      if (axis_i.dot(axis_j) < cos_max) continue;
-      near.emplace_back((T_world_cams[i].translation() - T_world_cams[j].translation()).norm(), j);
-    }
-    std::sort(near.begin(), near.end());
-    for (int k = 0; k < std::min<int>(neighbors, static_cast<int>(near.size())); ++k) {
-      pairs.emplace_back(std::min(i, near[k].second), std::max(i, near[k].second));
-    }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  return pairs;
-}
-
-struct Reconstruction {
-  SparseModel model;
-  recon::DenseResult dense;
-  double mvs_s = 0.0;
-  std::string failure;  // non-empty: SfM failed
-};
-
-Reconstruction Reconstruct(const ActiveModelOptions& options, CaptureState* state) {
-  const int n = static_cast<int>(state->images.size());
-  for (int i = static_cast<int>(state->features.size()); i < n; ++i) {
-    state->features.push_back(recon::DetectSiftFeatures(state->images[i], options.sift));
-  }
-  const SparseCamera camera = MakeSparseCamera(options.camera);
-  for (const auto& [i, j] :
-       PosePairs(state->T_world_cams, options.match_neighbors, options.match_max_axis_angle_deg)) {
-    if (state->pairs.count({i, j}) != 0) continue;
-    const std::vector<recon::FeatureMatch> putative = recon::MatchDescriptors(
-        state->features[i].descriptors, state->features[j].descriptors, options.matching);
-    state->pairs[{i, j}] = recon::VerifyMatches(i, j, camera, camera, state->features[i],
-                                                state->features[j], putative, options.matching);
-  }
-  recon::SfmProblem problem;
-  problem.cameras = {camera};
-  for (int i = 0; i < n; ++i) {
-    recon::SfmImage image;
-    image.name = fmt::format("image_{:04d}.png", i);
-    image.camera_index = 0;
-    image.uv_px = state->features[i].uv_px;
-    image.colors = state->features[i].colors;
-    problem.images.push_back(std::move(image));
-  }
-  for (const auto& [key, pair] : state->pairs) {
-    if (pair.verified) problem.pairs.push_back(pair);
-  }
-  std::vector<std::optional<SE3d>> known;
-  for (const SE3d& T : state->T_world_cams) known.emplace_back(T.inverse());
-  Reconstruction result;
-  recon::SfmResult sfm = recon::RunKnownPoseSfm(problem, known, options.sfm);
-  if (!sfm.report.success) {
-    result.failure = sfm.report.message.empty() ? "known-pose SfM failed" : sfm.report.message;
-    return result;
-  }
-  result.model = std::move(sfm.model);
-  std::vector<cv::Mat> images = state->images;
-  for (int i = 0; i < n; ++i) {
-    if (!result.model.images[i].registered) images[i] = cv::Mat();
-  }
-  const auto t = Clock::now();
-  result.dense = recon::ReconstructDense(result.model, images, options.dense);
-  result.mvs_s = SecondsSince(t);
-  return result;
+// CPU time of the process: planning runs alone, so this is its cost on a machine shared with
+// other work, where the wall time says little.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 std::vector<nbv::CameraView> Views(const ActiveModelOptions& options,
@@ -147,6 +48,7 @@ std::vector<nbv::CameraView> Views(const ActiveModelOptions& options,
 
 void ActiveModelOptions::Check() const {
   camera.Check();
+  if (fly_vehicle) flight.Check();
   MAVIS_CHECK_OPTION_GE(initial_views, 3);
   MAVIS_CHECK_OPTION_GT(circle_radius_m, 0.0);
   MAVIS_CHECK_OPTION_GT(circle_height_m, 0.0);
@@ -154,6 +56,7 @@ void ActiveModelOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(views_per_iteration, 1);
   MAVIS_CHECK_OPTION_GE(min_coverage_gain, 0.0);
   MAVIS_CHECK_OPTION_GT(region_half_size_m, 0.0);
+  MAVIS_CHECK_OPTION_GE(region_half_size_y_m, 0.0);
   MAVIS_CHECK_OPTION_GT(region_height_m, 0.0);
   MAVIS_CHECK_OPTION_GE(match_neighbors, 1);
   MAVIS_CHECK_OPTION_GT(confidence_radius_m, 0.0);
@@ -162,6 +65,17 @@ void ActiveModelOptions::Check() const {
   sfm.Check();
   dense.Check();
   coverage.Check();
+}
+
+Eigen::AlignedBox3d ActiveModelOptions::RegionOfInterest() const {
+  const Eigen::Vector3d half(region_half_size_m,
+                             region_half_size_y_m > 0.0 ? region_half_size_y_m : region_half_size_m,
+                             0.0);
+  Eigen::Vector3d lo = look_at_world - half;
+  Eigen::Vector3d hi = look_at_world + half;
+  lo.z() = planner.ground_z_m - 0.5;
+  hi.z() = planner.ground_z_m + region_height_m;
+  return Eigen::AlignedBox3d(lo, hi);
 }
 
 ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
@@ -173,63 +87,117 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
     if (progress) progress(message);
   };
   ActiveModelResult result;
-  const sim::Scene scene = sim::MakeStructureScene(
-      sim::SceneGeneratorOptions{.seed = options.scene_seed, .texel_scale = options.texel_scale});
-  result.ground_truth = ToMesh(sim::StructureGroundTruth(scene));
-  const TriangleMesh scene_mesh = ToMesh(sim::ExtractWorldMesh(scene, ""));
-  std::string error;
-  std::unique_ptr<sim::GlRenderer> renderer = sim::GlRenderer::Create(scene, {}, &error);
-  if (!renderer) throw std::runtime_error("no OpenGL context for rendering: " + error);
-  auto pinhole = std::make_shared<PinholeCamera>(
-      Eigen::Vector4d(options.camera.fx, options.camera.fy, options.camera.cx, options.camera.cy),
-      options.camera.width, options.camera.height);
-  sim::CameraRenderer camera_renderer(renderer.get(), pinhole);
-  const sim::RenderOutputs outputs{.grey = false, .colour = true, .depth = false};
+  result.camera_path = options.fly_vehicle ? "bebop2 on its estimate" : "kinematic";
+  internal::StructureStudio studio(options.scene_seed, options.texel_scale, options.camera,
+                                   options.tau_m);
+  result.ground_truth = studio.ground_truth();
+  result.observable_ground_truth = studio.observable_ground_truth();
+  result.observable_fraction = studio.observable_fraction();
+  internal::CaptureReconstructionOptions recon_options{
+      .camera = options.camera,
+      .match_neighbors = options.match_neighbors,
+      .match_max_axis_angle_deg = options.match_max_axis_angle_deg,
+      .sift = options.sift,
+      .matching = options.matching,
+      .sfm = options.sfm,
+      .dense = options.dense,
+      .reuse_depth_maps = options.reuse_depth_maps};
+  if (recon_options.dense.surface_region.isEmpty()) {
+    recon_options.dense.surface_region = options.RegionOfInterest();
+  }
 
-  CaptureState state;
+  internal::CaptureState state;
   auto capture = [&](const SE3d& T_world_cam, int iteration) {
-    state.images.push_back(camera_renderer.Render(T_world_cam, 0, outputs).colour);
+    state.images.push_back(studio.Render(T_world_cam));
     state.T_world_cams.push_back(T_world_cam);
     result.T_world_cams.push_back(T_world_cam);
     result.image_iteration.push_back(iteration);
   };
 
-  // 0. The initial circle, counter-clockwise from the south.
-  auto t = Clock::now();
+  // Flies a path through capture poses (on its vertices) and captures the images: with the
+  // simulated vehicle on its own estimate (plan_flight.h), the images are rendered where it
+  // truly is when it captures; kinematically, where the plan says.
+  auto fly = [&](const Eigen::Vector3d& start_world, const std::vector<Eigen::Vector3d>& waypoints,
+                 const std::vector<SE3d>& requests, int iteration) -> FlightLeg {
+    FlightLeg leg;
+    const auto t0 = Clock::now();
+    if (!options.fly_vehicle) {
+      for (const SE3d& T : requests) capture(T, iteration);
+      for (const Eigen::Vector3d& p : waypoints) {
+        if (!result.flight_path_world.empty() && (p - result.flight_path_world.back()).norm() == 0)
+          continue;
+        result.flight_path_world.push_back(p);
+      }
+      leg.num_captured = static_cast<int>(requests.size());
+      leg.render_s = SecondsSince(t0);
+      return leg;
+    }
+    PlanFlightOptions flight = options.flight;
+    flight.seed = options.flight.seed + static_cast<std::uint64_t>(iteration);
+    const PlanFlightResult r = FlyPlan(start_world, waypoints, requests, flight);
+    leg.flight_s = r.duration_s;
+    leg.tracking_rms_m = r.tracking_rms_m;
+    leg.tracking_max_m = r.tracking_max_m;
+    leg.final_drift_m = r.final_drift_m;
+    leg.status = r.message.empty() ? PlanFlightStatusName(r.status) : r.message;
+    const auto t1 = Clock::now();
+    for (const PlanCapture& c : r.captures) {
+      if (!c.captured) {
+        ++leg.num_missed;
+        continue;
+      }
+      capture(c.T_world_cam_true, iteration);
+      ++leg.num_captured;
+      leg.max_capture_error_m = std::max(leg.max_capture_error_m, c.position_error_m);
+    }
+    leg.render_s = SecondsSince(t1);
+    for (const StampedPose& p : r.true_path)
+      result.flight_path_world.push_back(p.T_world_x.translation());
+    result.flight_duration_s += r.duration_s;
+    return leg;
+  };
+
+  // 0. The initial circle, counter-clockwise from the south; the vehicle starts at its first
+  // view.
+  std::vector<Eigen::Vector3d> circle;
+  std::vector<SE3d> circle_views;
   for (int i = 0; i < options.initial_views; ++i) {
     const double a = -0.5 * kPi + 2.0 * kPi * i / options.initial_views;
     const Eigen::Vector3d p =
         options.look_at_world + Eigen::Vector3d(options.circle_radius_m * std::cos(a),
                                                 options.circle_radius_m * std::sin(a), 0.0);
-    const Eigen::Vector3d position(p.x(), p.y(), options.circle_height_m);
-    capture(nbv::LookAt(position, options.look_at_world), 0);
-    result.flight_path_world.push_back(position);
+    circle.emplace_back(p.x(), p.y(), options.circle_height_m);
+    circle_views.push_back(nbv::LookAt(circle.back(), options.look_at_world));
   }
-  double render_s = SecondsSince(t);
-  int new_views = options.initial_views;
+  FlightLeg leg = fly(circle.front(), circle, circle_views, 0);
+  say(fmt::format(
+      "initial circle: {} of {} views captured{}", leg.num_captured, circle_views.size(),
+      options.fly_vehicle
+          ? fmt::format(" in {:.0f} s of flight, tracking {:.3f} m RMS, capture error "
+                        "<= {:.3f} m ({})",
+                        leg.flight_s, leg.tracking_rms_m, leg.max_capture_error_m, leg.status)
+          : std::string(" (kinematic camera)")));
+  int new_views = leg.num_captured;
+  auto t = Clock::now();
 
   nbv::NbvPlannerOptions planner = options.planner;
-  planner.region_min = options.look_at_world -
-                       Eigen::Vector3d(options.region_half_size_m, options.region_half_size_m, 0.0);
-  planner.region_min.z() = planner.ground_z_m - 0.5;
-  planner.region_max = options.look_at_world +
-                       Eigen::Vector3d(options.region_half_size_m, options.region_half_size_m, 0.0);
-  planner.region_max.z() = planner.ground_z_m + options.region_height_m;
+  const Eigen::AlignedBox3d region = options.RegionOfInterest();
+  planner.region_min = region.min();
+  planner.region_max = region.max();
   planner.max_views = options.views_per_iteration;
 
-  const eval::ModelAccuracyOptions accuracy_options{
-      .tau_m = options.tau_m, .sample_spacing_m = 0.0, .crop_margin_m = 2.0 * options.tau_m};
   for (int iteration = 0;; ++iteration) {
     ActiveIteration it;
     it.index = iteration;
     it.num_images = static_cast<int>(state.images.size());
     it.num_new_views = new_views;
-    it.render_s = render_s;
+    it.flight = leg;
     say(fmt::format("iteration {}: reconstructing {} images", iteration, it.num_images));
     t = Clock::now();
-    Reconstruction rec = Reconstruct(options, &state);
+    internal::CaptureReconstruction rec = internal::ReconstructCapture(recon_options, &state);
     it.recon_s = SecondsSince(t);
     it.mvs_s = rec.mvs_s;
+    it.num_reused_depth_maps = rec.num_reused_depth_maps;
     if (!rec.failure.empty()) {
       result.stop_reason = "reconstruction failed: " + rec.failure;
       result.iterations.push_back(std::move(it));
@@ -251,16 +219,17 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
     it.coverage = nbv::SummarizeInBox(coverage, planner.region_min, planner.region_max);
     for (const nbv::FaceCoverage& f : coverage.faces) it.face_states.push_back(f.state);
     it.coverage_s = SecondsSince(t);
-    if (!it.surface.triangles.empty()) {
-      it.accuracy = eval::EvaluateModelAccuracy(it.surface, result.ground_truth, accuracy_options,
-                                                &scene_mesh);
-    }
-    say(
-        fmt::format("iteration {}: {} faces, region {:.1f}% reconstructed, {:.1f}% weak; "
-                    "completeness {:.1f}% / {:.1f}% at tau / 2 tau, mean error {:.3f} m",
-                    iteration, it.num_surface_faces, 100.0 * it.coverage.reconstructed_fraction(),
-                    100.0 * it.coverage.weak_fraction(), 100.0 * it.accuracy.completeness_tau,
-                    100.0 * it.accuracy.completeness_2tau, it.accuracy.mean_m));
+    const internal::ModelEvaluation evaluation = studio.Evaluate(it.surface);
+    it.accuracy = evaluation.accuracy;
+    it.observable = evaluation.observable;
+    say(fmt::format(
+        "iteration {}: {} faces, region {:.1f}% reconstructed, {:.1f}% weak; completeness of the "
+        "observable surface {:.1f}% / {:.1f}% at tau / 2 tau (of all {:.1f}% / {:.1f}%), mean "
+        "error {:.3f} m",
+        iteration, it.num_surface_faces, 100.0 * it.coverage.reconstructed_fraction(),
+        100.0 * it.coverage.weak_fraction(), 100.0 * it.observable.completeness_tau,
+        100.0 * it.observable.completeness_2tau, 100.0 * it.accuracy.completeness_tau,
+        100.0 * it.accuracy.completeness_2tau, it.accuracy.mean_m));
 
     const bool last = iteration >= options.max_iterations;
     const bool small_gain =
@@ -274,25 +243,34 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
       break;
     }
     t = Clock::now();
+    const double plan_cpu = ProcessCpuSeconds();
     it.plan = nbv::PlanNextBestViews(it.surface, coverage, views, options.camera,
                                      result.flight_path_world.back(), planner);
     it.plan_s = SecondsSince(t);
+    it.plan_cpu_s = ProcessCpuSeconds() - plan_cpu;
     if (it.plan.status != nbv::PlanStatus::kOk) {
       result.stop_reason =
           fmt::format("planner: {}: {}", nbv::PlanStatusName(it.plan.status), it.plan.message);
       result.iterations.push_back(std::move(it));
       break;
     }
-    say(fmt::format("iteration {}: planned {} views on {} plane(s) in {:.2f} s, path {:.1f} m",
+    say(
+        fmt::format("iteration {}: planned {} views on {} plane(s) in {:.2f} s ({:.2f} CPU s), "
+                    "path {:.1f} m",
                     iteration, it.plan.views.size(), it.plan.plane_heights_m.size(), it.plan_s,
-                    it.plan.path_length_m));
-    // Fly the plan (kinematic: the camera is where the plan says) and capture.
-    t = Clock::now();
-    result.flight_path_world.insert(result.flight_path_world.end(), it.plan.path_world.begin() + 1,
-                                    it.plan.path_world.end());
-    for (const nbv::PlannedView& v : it.plan.views) capture(v.T_world_cam, iteration + 1);
-    render_s = SecondsSince(t);
-    new_views = static_cast<int>(it.plan.views.size());
+                    it.plan_cpu_s, it.plan.path_length_m));
+    std::vector<SE3d> requests;
+    for (const nbv::PlannedView& v : it.plan.views) requests.push_back(v.T_world_cam);
+    const Eigen::Vector3d from = result.flight_path_world.back();
+    leg = fly(from, it.plan.path_world, requests, iteration + 1);
+    new_views = leg.num_captured;
+    if (options.fly_vehicle) {
+      say(
+          fmt::format("iteration {}: flown in {:.0f} s, {} captured, {} missed, tracking {:.3f} m "
+                      "RMS, capture error <= {:.3f} m",
+                      iteration, leg.flight_s, leg.num_captured, leg.num_missed, leg.tracking_rms_m,
+                      leg.max_capture_error_m));
+    }
     result.iterations.push_back(std::move(it));
   }
   double length = 0.0;
@@ -300,19 +278,7 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
     length += (result.flight_path_world[i] - result.flight_path_world[i - 1]).norm();
   }
   result.flight_length_m = length;
-  // Closest approach: the path sampled every 0.1 m against the whole true scene.
-  const eval::SurfaceDistance distance(scene_mesh);
-  double min_distance = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < result.flight_path_world.size(); ++i) {
-    const Eigen::Vector3d a = result.flight_path_world[i];
-    const Eigen::Vector3d b =
-        i + 1 < result.flight_path_world.size() ? result.flight_path_world[i + 1] : a;
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.1)));
-    for (int s = 0; s <= steps; ++s) {
-      min_distance = std::min(min_distance, distance.Distance(a + (b - a) * (double(s) / steps)));
-    }
-  }
-  result.min_distance_to_scene_m = min_distance;
+  result.min_distance_to_scene_m = studio.MinDistanceToScene(result.flight_path_world);
   result.wall_s = SecondsSince(start);
   return result;
 }

@@ -9,13 +9,18 @@
 //     pose (nearest views looking alike), known-pose SfM for the sparse anchors, the linear mesh
 //     MVS, fusion and Poisson (recon/dense_reconstruction.h).
 //  2. Coverage of the surface (nbv/coverage.h) with an MVS confidence from the fused points.
-//  3. Next-best views, plane by plane from high to low (nbv/nbv_planner.h), flown on a
-//     kinematic camera path (straight legs through the plan's waypoints; the vehicle following
-//     the plan with the control module is not wired in yet) and rendered.
+//  3. Next-best views, plane by plane from high to low (nbv/nbv_planner.h), flown by the
+//     simulated Bebop 2 with the control module on its onboard estimate (plan_flight.h; the
+//     initial circle too) and rendered where the vehicle truly is at each capture. The known
+//     poses given to the reconstruction are those true capture poses (a stand-in for the
+//     geotagged, SfM-refined poses of a real capture).
 //  4. Repeat from 1 until max_iterations plans have been flown, the planner finds nothing, or
 //     the reconstructed share of the region rises by less than min_coverage_gain.
 // Every reconstruction is evaluated against the ground truth (accuracy and completeness as
-// `mavis eval model`), and the flight path's closest approach to the true scene is measured.
+// `mavis eval model`): completeness against the whole structure mesh and against the part of it
+// a camera could see at all (the mesh's closed boxes have faces on the ground and under the
+// roof that no view reaches; the targets are judged on the observable part, docs/nbv.md). The
+// flight path's closest approach to the true scene is measured.
 
 #include <cstdint>
 #include <filesystem>
@@ -24,11 +29,13 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "mavis/eval/model_accuracy.h"
 #include "mavis/geometry/triangle_mesh.h"
 #include "mavis/nbv/coverage.h"
 #include "mavis/nbv/nbv_planner.h"
+#include "mavis/pipelines/plan_flight.h"
 #include "mavis/recon/dense_reconstruction.h"
 #include "mavis/recon/feature_database.h"
 #include "mavis/recon/incremental_sfm.h"
@@ -47,15 +54,16 @@ struct ActiveModelOptions {
                          .height = 368,
                          .T_world_cam = {}};
   // Initial capture: a circle around the structure, looking at look_at_world.
-  int initial_views = 72;
-  double circle_radius_m = 11.0;
+  int initial_views = 64;
+  double circle_radius_m = 12.5;
   double circle_height_m = 5.0;
-  Eigen::Vector3d look_at_world = Eigen::Vector3d(0.0, 0.0, 1.5);
+  Eigen::Vector3d look_at_world = Eigen::Vector3d(2.5, 0.0, 1.5);  // between house and gate
   // The loop.
-  int max_iterations = 5;           // plans flown
-  int views_per_iteration = 8;      // planner budget per plan
-  double min_coverage_gain = 0.01;  // stop when the reconstructed share rises less
-  double region_half_size_m = 7.0;  // region of interest: this far around look_at in x and y
+  int max_iterations = 5;             // plans flown
+  int views_per_iteration = 8;        // planner budget per plan
+  double min_coverage_gain = 0.01;    // stop when the reconstructed share rises less
+  double region_half_size_m = 8.5;    // region of interest: this far around look_at in x (and y)
+  double region_half_size_y_m = 6.0;  // in y; 0: region_half_size_m
   double region_height_m = 9.0;
   // Reconstruction.
   int match_neighbors = 10;                // each image with its nearest views by pose
@@ -64,13 +72,35 @@ struct ActiveModelOptions {
   recon::MatchingOptions matching;
   recon::SfmOptions sfm;
   recon::DenseOptions dense;
+  bool reuse_depth_maps = true;  // an image's depth map is solved once, then fused as it is
   // Coverage and planning.
   nbv::CoverageOptions coverage;
   double confidence_radius_m = 0.1;  // FaceSupportConfidence
   nbv::NbvPlannerOptions planner;    // region and max_views are set from the fields above
+  // The flight: the simulated Bebop 2 on its onboard estimate (plan_flight.h), or a kinematic
+  // camera that is exactly where the plan says (fly_vehicle = false, for tests of the planning).
+  bool fly_vehicle = true;
+  PlanFlightOptions flight;
   // Evaluation.
   double tau_m = 0.05;
   void Check() const;
+  // The region of interest: region_half_size_m (_y_m) around look_at in x (y), from 0.5 m below the
+  // planner's ground to region_height_m above it. The planner completes the surface in it and
+  // the Poisson surface is built from the fused points in it.
+  Eigen::AlignedBox3d RegionOfInterest() const;
+};
+
+// The flight that captured an iteration's new views.
+struct FlightLeg {
+  int num_captured = 0;
+  int num_missed = 0;     // captures the vehicle did not reach in time (plan_flight.h)
+  double flight_s = 0.0;  // simulated; 0 for the kinematic camera
+  double tracking_rms_m = 0.0;
+  double tracking_max_m = 0.0;
+  double max_capture_error_m = 0.0;  // true camera position vs the planned one
+  double final_drift_m = 0.0;        // onboard estimate vs truth at the end
+  double render_s = 0.0;
+  std::string status;
 };
 
 struct ActiveIteration {
@@ -83,26 +113,33 @@ struct ActiveIteration {
   TriangleMesh surface;
   std::vector<nbv::FaceState> face_states;  // per surface face
   nbv::CoverageSummary coverage;            // in the region of interest
-  eval::ModelAccuracy accuracy;
+  eval::ModelAccuracy accuracy;             // against the whole structure mesh
+  eval::ModelAccuracy observable;  // completeness against its observable part (the target's)
+  int num_reused_depth_maps = 0;
   nbv::NbvPlan plan;             // planned after this iteration (empty for the last)
   double flight_length_m = 0.0;  // cumulative, up to this iteration's images
   double recon_s = 0.0;          // features + matching + SfM + MVS
   double mvs_s = 0.0;
   double coverage_s = 0.0;
   double plan_s = 0.0;
-  double render_s = 0.0;  // rendering the views flown before it
+  double plan_cpu_s = 0.0;  // process CPU time of the planning
+  FlightLeg flight;         // that captured this iteration's new views
 };
 
 struct ActiveModelResult {
   std::vector<ActiveIteration> iterations;
   std::vector<SE3d> T_world_cams;                  // every image, in capture order
   std::vector<int> image_iteration;                // iteration that captured each image
-  std::vector<Eigen::Vector3d> flight_path_world;  // kinematic path through all views
+  std::vector<Eigen::Vector3d> flight_path_world;  // the true path flown (10 Hz samples)
   double flight_length_m = 0.0;
+  double flight_duration_s = 0.0;        // simulated (0 for the kinematic camera)
+  std::string camera_path;               // "bebop2 on its estimate" or "kinematic"
   double min_distance_to_scene_m = 0.0;  // closest approach of the flight path
   std::string stop_reason;
   double wall_s = 0.0;
-  TriangleMesh ground_truth;
+  TriangleMesh ground_truth;             // the structure's mesh
+  TriangleMesh observable_ground_truth;  // its faces a camera could see (eval/observable_surface.h)
+  double observable_fraction = 0.0;      // of the ground truth's area
 };
 
 using ActiveModelProgress = std::function<void(const std::string& message)>;

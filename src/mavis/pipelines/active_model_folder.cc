@@ -51,7 +51,9 @@ std::string FormatActiveModelMetricsJson(const ActiveModelResult& result) {
   j["min_distance_to_scene_m"] = result.min_distance_to_scene_m;
   j["stop_reason"] = result.stop_reason;
   j["wall_s"] = result.wall_s;
-  j["camera_path"] = "kinematic";
+  j["camera_path"] = result.camera_path;
+  j["flight_duration_s"] = result.flight_duration_s;
+  j["observable_fraction_of_ground_truth"] = result.observable_fraction;
   for (const ActiveIteration& it : result.iterations) {
     nlohmann::json k;
     k["index"] = it.index;
@@ -71,17 +73,29 @@ std::string FormatActiveModelMetricsJson(const ActiveModelResult& result) {
                      {"median_m", a.median_m},
                      {"completeness_tau", a.completeness_tau},
                      {"completeness_2tau", a.completeness_2tau}};
+    k["observable_completeness_tau"] = it.observable.completeness_tau;
+    k["observable_completeness_2tau"] = it.observable.completeness_2tau;
+    k["reused_depth_maps"] = it.num_reused_depth_maps;
     k["plan"] = {{"status", nbv::PlanStatusName(it.plan.status)},
                  {"message", it.plan.message},
                  {"views", it.plan.views.size()},
                  {"candidates", it.plan.num_candidates},
                  {"path_length_m", it.plan.path_length_m},
                  {"expected_gain_m2", it.plan.expected_gain_m2}};
-    k["seconds"] = {{"render", it.render_s},
+    k["flight"] = {{"captured", it.flight.num_captured},
+                   {"missed", it.flight.num_missed},
+                   {"flight_s", it.flight.flight_s},
+                   {"tracking_rms_m", it.flight.tracking_rms_m},
+                   {"tracking_max_m", it.flight.tracking_max_m},
+                   {"max_capture_error_m", it.flight.max_capture_error_m},
+                   {"final_drift_m", it.flight.final_drift_m},
+                   {"status", it.flight.status}};
+    k["seconds"] = {{"render", it.flight.render_s},
                     {"reconstruction", it.recon_s},
                     {"mvs", it.mvs_s},
                     {"coverage", it.coverage_s},
-                    {"planning", it.plan_s}};
+                    {"planning", it.plan_s},
+                    {"planning_cpu", it.plan_cpu_s}};
     j["iterations"].push_back(k);
   }
   return j.dump(2) + "\n";
@@ -91,7 +105,8 @@ void WriteActiveModelRun(const std::filesystem::path& out, const ActiveModelResu
   std::filesystem::create_directories(out);
   std::ostringstream table;
   table << "iteration,images,new_views,faces,reconstructed,weak,unseen,mean_m,rms_m,"
-           "completeness_tau,completeness_2tau,recon_s,mvs_s,coverage_s,plan_s,render_s\n";
+           "completeness_tau,completeness_2tau,observable_completeness_tau,"
+           "observable_completeness_2tau,recon_s,mvs_s,coverage_s,plan_s,render_s\n";
   for (const ActiveIteration& it : result.iterations) {
     const std::filesystem::path dir = out / fmt::format("iter_{}", it.index);
     std::filesystem::create_directories(dir);
@@ -101,13 +116,14 @@ void WriteActiveModelRun(const std::filesystem::path& out, const ActiveModelResu
     }
     if (!it.plan.views.empty()) WriteTextFile(dir / "plan.csv", PlanCsv(it.plan));
     table << fmt::format(
-        "{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},{:.2f},{:.2f},{:.3f},{"
-        ":.2f}\n",
+        "{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},{:.2f},"
+        "{:.2f},{:.3f},{:.2f}\n",
         it.index, it.num_images, it.num_new_views, it.num_surface_faces,
         it.coverage.reconstructed_fraction(), it.coverage.weak_fraction(),
         it.coverage.unseen_fraction(), it.accuracy.mean_m, it.accuracy.rms_m,
-        it.accuracy.completeness_tau, it.accuracy.completeness_2tau, it.recon_s, it.mvs_s,
-        it.coverage_s, it.plan_s, it.render_s);
+        it.accuracy.completeness_tau, it.accuracy.completeness_2tau, it.observable.completeness_tau,
+        it.observable.completeness_2tau, it.recon_s, it.mvs_s, it.coverage_s, it.plan_s,
+        it.flight.render_s);
   }
   WriteTextFile(out / "iterations.csv", table.str());
   Trajectory poses;
@@ -125,6 +141,7 @@ void WriteActiveModelRun(const std::filesystem::path& out, const ActiveModelResu
   }
   WriteTextFile(out / "flight_path.csv", path.str());
   io::WritePly(out / "ground_truth.ply", result.ground_truth);
+  io::WritePly(out / "ground_truth_observable.ply", result.observable_ground_truth);
   WriteTextFile(out / "metrics.json", FormatActiveModelMetricsJson(result));
 }
 

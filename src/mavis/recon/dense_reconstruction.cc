@@ -191,7 +191,8 @@ int DenseResult::num_solved_images() const {
 
 DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat>& images,
                              const DenseOptions& options,
-                             const std::function<void(int done, int total)>& progress) {
+                             const std::function<void(int done, int total)>& progress,
+                             const std::vector<DepthMap>* reuse_depth_maps) {
   options.Check();
   const Clock::time_point t_start = Clock::now();
   const double cpu_start = ProcessCpuSeconds();
@@ -322,6 +323,27 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
       for (const DepthAnchor& a : anchors) z.push_back(1.0 / a.inverse_depth);
       std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
       median_depth[r] = z[z.size() / 2];
+    }
+    const DepthMap* reuse = nullptr;
+    if (reuse_depth_maps != nullptr &&
+        view.model_index < static_cast<int>(reuse_depth_maps->size())) {
+      const DepthMap& m = (*reuse_depth_maps)[view.model_index];
+      const bool same_view =
+          m.width() == w && m.height() == h &&
+          (m.T_cam_world.translation() - view.T_cam_world.translation()).norm() < 1e-9 &&
+          (m.T_cam_world.rotation().matrix() - view.T_cam_world.rotation().matrix()).norm() < 1e-9;
+      if (same_view) reuse = &m;
+    }
+    if (stats.skip_reason.empty() && reuse != nullptr) {
+      // The image and its pose are unchanged: its depth map from an earlier call still holds (new
+      // neighbours would refine it, but not enough to pay for a new solve).
+      maps[r] =
+          DepthMap{reuse->depth.clone(), reuse->normal.clone(), reuse->camera, reuse->T_cam_world};
+      stats.solved = true;
+      stats.reused = true;
+      stats.valid_fraction =
+          static_cast<double>(cv::countNonZero(maps[r].depth)) / (static_cast<double>(w) * h);
+    } else if (stats.skip_reason.empty()) {
       const std::vector<EdgePolyline> edges = ExtractEdgePolylines(view.grey, edge_options);
       DepthMesh mesh = BuildDepthMesh(w, h, anchors, edges, mesh_options);
       const Clock::time_point t1 = Clock::now();
@@ -406,7 +428,21 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
   if (options.build_surface) {
     const Clock::time_point t_poisson = Clock::now();
     const double cpu_poisson = ProcessCpuSeconds();
-    result.surface = PoissonSurface(result.fused_points,
+    PointCloud cropped;
+    const bool crop = !options.surface_region.isEmpty();
+    if (crop) {
+      for (std::size_t i = 0; i < result.fused_points.size(); ++i) {
+        if (!options.surface_region.contains(result.fused_points.points[i])) continue;
+        cropped.points.push_back(result.fused_points.points[i]);
+        if (!result.fused_points.normals.empty()) {
+          cropped.normals.push_back(result.fused_points.normals[i]);
+        }
+        if (!result.fused_points.colors.empty()) {
+          cropped.colors.push_back(result.fused_points.colors[i]);
+        }
+      }
+    }
+    result.surface = PoissonSurface(crop ? cropped : result.fused_points,
                                     {options.poisson_depth, options.poisson_density_quantile,
                                      options.surface_max_distance_m, threads});
     result.timings.poisson_s = Seconds(t_poisson, Clock::now());

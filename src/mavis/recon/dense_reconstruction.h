@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "mavis/geometry/point_cloud.h"
@@ -67,6 +68,10 @@ struct DenseOptions {
   int poisson_depth = 9;
   double poisson_density_quantile = 0.05;  // trim vertices with density below this quantile
   double surface_max_distance_m = 0.0;     // > 0: also trim vertices farther from the cloud
+  // Only fused points inside this box are meshed (all are returned): Poisson's octree spans its
+  // input, so ground seen far away by a high view would coarsen the surface of the object.
+  // Empty (the default): no crop.
+  Eigen::AlignedBox3d surface_region;
 
   int num_threads = 2;           // 0: all hardware threads
   bool keep_depth_maps = false;  // DenseResult::depth_maps (diagnostics, evaluation)
@@ -84,6 +89,7 @@ struct DepthMeshStats {
   int num_triangles = 0;
   int num_constraint_edges = 0;
   int num_anchors = 0;
+  bool reused = false;              // the depth map came from reuse_depth_maps
   double initial_photo_rmse = 0.0;  // intensity units [0, 1], at the finest level
   double final_photo_rmse = 0.0;
   double valid_fraction = 0.0;  // pixels with a depth after bad-triangle removal
@@ -121,8 +127,12 @@ struct DenseResult {
 // images[i] belongs to model.images[i] (CV_8UC1 or CV_8UC3 BGR; empty for unregistered images).
 // Throws InputError when fewer than two registered images with pixels are given or the image
 // sizes disagree with their cameras; images that share no view are reported per image.
+// reuse_depth_maps (indexed like model.images, e.g. an earlier result's depth_maps): an image
+// whose entry has its size and pose is not solved again, its map is fused as it is; the
+// active-modeling loop reconstructs the same images again and again as new ones arrive.
 DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat>& images,
                              const DenseOptions& options,
-                             const std::function<void(int done, int total)>& progress = {});
+                             const std::function<void(int done, int total)>& progress = {},
+                             const std::vector<DepthMap>* reuse_depth_maps = nullptr);
 
 }  // namespace mavis::recon
