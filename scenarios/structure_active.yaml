@@ -17,4 +17,8 @@ min_coverage_gain: 0.01
 region_half_size_m: 8.5
 region_half_size_y_m: 6.0
 tau_m: 0.05
+# Poisson's surface is trimmed where it lies more than 2 tau from the fused points, not by a
+# density quantile: a quantile is relative, so dense new views of the roof would trim the walls.
+poisson_density_quantile: 0.0
+surface_max_distance_m: 0.1
 selection: reconstructability

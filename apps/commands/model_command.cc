@@ -84,6 +84,8 @@ pipelines::ActiveModelOptions LoadScenario(const std::filesystem::path& file) {
                      "max_features",
                      "image_scale",
                      "poisson_depth",
+                     "poisson_density_quantile",
+                     "surface_max_distance_m",
                      "safety_margin_m",
                      "plane_spacing_m"},
                     file, "the scenario");
@@ -109,6 +111,8 @@ pipelines::ActiveModelOptions LoadScenario(const std::filesystem::path& file) {
   Read(root, "max_features", file, &o.sift.max_features);
   Read(root, "image_scale", file, &o.dense.image_scale);
   Read(root, "poisson_depth", file, &o.dense.poisson_depth);
+  Read(root, "poisson_density_quantile", file, &o.dense.poisson_density_quantile);
+  Read(root, "surface_max_distance_m", file, &o.dense.surface_max_distance_m);
   Read(root, "safety_margin_m", file, &o.planner.candidates.safety_margin_m);
   Read(root, "plane_spacing_m", file, &o.planner.plane_spacing_m);
   std::string selection = "reconstructability";

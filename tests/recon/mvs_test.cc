@@ -408,14 +408,19 @@ TEST(DenseReconstructionTest, ReusesTheDepthMapsOfUnchangedViews) {
     EXPECT_EQ(cv::norm(first.depth_maps[i].depth, second.depth_maps[i].depth, cv::NORM_INF), 0.0);
   }
 
-  // A view whose pose changed is solved again; the others are not.
+  // A view whose pose moved by more than reuse_max_translation_m is solved again; one that moved
+  // by less keeps its map (and the map its own pose).
   SparseModel moved = model;
-  moved.images[2].T_cam_world = SE3d(SO3d(), t_cam_world[2] + Eigen::Vector3d(0.01, 0.0, 0.0));
+  moved.images[2].T_cam_world = SE3d(SO3d(), t_cam_world[2] + Eigen::Vector3d(0.05, 0.0, 0.0));
   const DenseResult third = ReconstructDense(moved, images, options, {}, &first.depth_maps);
   EXPECT_TRUE(third.images[0].reused);
   EXPECT_TRUE(third.images[1].reused);
   EXPECT_FALSE(third.images[2].reused);
   EXPECT_TRUE(third.images[2].solved);
+  moved.images[2].T_cam_world = SE3d(SO3d(), t_cam_world[2] + Eigen::Vector3d(0.002, 0.0, 0.0));
+  const DenseResult fourth = ReconstructDense(moved, images, options, {}, &first.depth_maps);
+  EXPECT_TRUE(fourth.images[2].reused);
+  EXPECT_LT((fourth.depth_maps[2].T_cam_world.translation() - t_cam_world[2]).norm(), 1e-12);
 }
 
 }  // namespace

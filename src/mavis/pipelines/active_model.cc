@@ -67,6 +67,13 @@ void ActiveModelOptions::Check() const {
   coverage.Check();
 }
 
+recon::DenseOptions ActiveModelOptions::DefaultDenseOptions() {
+  recon::DenseOptions dense;
+  dense.poisson_density_quantile = 0.0;
+  dense.surface_max_distance_m = 0.1;
+  return dense;
+}
+
 Eigen::AlignedBox3d ActiveModelOptions::RegionOfInterest() const {
   const Eigen::Vector3d half(region_half_size_m,
                              region_half_size_y_m > 0.0 ? region_half_size_y_m : region_half_size_m,

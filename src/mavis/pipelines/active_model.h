@@ -71,7 +71,11 @@ struct ActiveModelOptions {
   recon::SiftOptions sift;
   recon::MatchingOptions matching;
   recon::SfmOptions sfm;
-  recon::DenseOptions dense;
+  // Poisson trimmed by distance to the fused points (2 tau), not by a density quantile: a
+  // quantile is relative, so the dense new views of one part would trim another (measured on
+  // the cut-down e2e loop: completeness at 2 tau fell 79.8 -> 79.0 % with the quantile, rose
+  // 78.0 -> 79.6 % with the distance).
+  recon::DenseOptions dense = DefaultDenseOptions();
   bool reuse_depth_maps = true;  // an image's depth map is solved once, then fused as it is
   // Coverage and planning.
   nbv::CoverageOptions coverage;
@@ -83,6 +87,7 @@ struct ActiveModelOptions {
   PlanFlightOptions flight;
   // Evaluation.
   double tau_m = 0.05;
+  static recon::DenseOptions DefaultDenseOptions();
   void Check() const;
   // The region of interest: region_half_size_m (_y_m) around look_at in x (y), from 0.5 m below the
   // planner's ground to region_height_m above it. The planner completes the surface in it and

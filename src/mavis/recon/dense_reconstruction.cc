@@ -169,6 +169,8 @@ void DenseOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(max_view_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(min_shared_points, 1);
   MAVIS_CHECK_OPTION_GE(num_threads, 0);
+  MAVIS_CHECK_OPTION_GE(reuse_max_translation_m, 0.0);
+  MAVIS_CHECK_OPTION_GE(reuse_max_rotation_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(fusion_check_views, min_consistent_views);
   EdgeOptions{min_edge_length_px, edge_sample_spacing_px, max_edge_segments, 2.0}.Check();
   DepthMeshOptions{border_spacing_px, grid_spacing_px, 3.0}.Check();
@@ -328,10 +330,12 @@ DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat
     if (reuse_depth_maps != nullptr &&
         view.model_index < static_cast<int>(reuse_depth_maps->size())) {
       const DepthMap& m = (*reuse_depth_maps)[view.model_index];
-      const bool same_view =
-          m.width() == w && m.height() == h &&
-          (m.T_cam_world.translation() - view.T_cam_world.translation()).norm() < 1e-9 &&
-          (m.T_cam_world.rotation().matrix() - view.T_cam_world.rotation().matrix()).norm() < 1e-9;
+      const SE3d delta = m.T_cam_world * view.T_cam_world.inverse();
+      const double angle_deg =
+          Eigen::AngleAxisd(delta.rotation().matrix()).angle() * 180.0 / 3.14159265358979323846;
+      const bool same_view = m.width() == w && m.height() == h && !m.depth.empty() &&
+                             delta.translation().norm() <= options.reuse_max_translation_m &&
+                             angle_deg <= options.reuse_max_rotation_deg;
       if (same_view) reuse = &m;
     }
     if (stats.skip_reason.empty() && reuse != nullptr) {

@@ -73,6 +73,11 @@ struct DenseOptions {
   // Empty (the default): no crop.
   Eigen::AlignedBox3d surface_region;
 
+  // A depth map passed for reuse is fused as it is while its pose stays this close to the
+  // image's (known-pose SfM refines the pose priors a little on every run).
+  double reuse_max_translation_m = 0.01;
+  double reuse_max_rotation_deg = 0.1;
+
   int num_threads = 2;           // 0: all hardware threads
   bool keep_depth_maps = false;  // DenseResult::depth_maps (diagnostics, evaluation)
 
@@ -128,7 +133,8 @@ struct DenseResult {
 // Throws InputError when fewer than two registered images with pixels are given or the image
 // sizes disagree with their cameras; images that share no view are reported per image.
 // reuse_depth_maps (indexed like model.images, e.g. an earlier result's depth_maps): an image
-// whose entry has its size and pose is not solved again, its map is fused as it is; the
+// whose entry has its size and (within reuse_max_*) its pose is not solved again, its map (with
+// its own pose) is fused as it is; the
 // active-modeling loop reconstructs the same images again and again as new ones arrive.
 DenseResult ReconstructDense(const SparseModel& model, const std::vector<cv::Mat>& images,
                              const DenseOptions& options,
