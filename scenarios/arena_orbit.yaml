@@ -1,7 +1,7 @@
 # Target following (thesis ch. 5, issue 9): two ground robots (iRobot Create) circle the arena's
-# textured cylinder while it walks a 0.3 m circle at 0.05 m/s (the unicycle orbit controller has
-# no target-motion feed-forward: its range error grows with the target speed, see
-# tests/control/orbit_controller_test.cc). Each robot carries one 640x480 camera on a 1 m mast,
+# textured cylinder while it walks a 0.3 m circle at 0.05 m/s (the orbit controller feeds the
+# estimated target velocity forward, low-passed and capped at 0.06 m/s: see
+# FollowOptions::DefaultOrbitOptions and tests/control/orbit_controller_test.cc). Each robot carries one 640x480 camera on a 1 m mast,
 # looking to its left (the orbit centre side of a counter-clockwise orbit) and 12 deg down, so
 # that the floor between robot and target is in view. The robots start 2.5 m from the target,
 # 25 deg apart (set: 2.3 m and 40 deg), looking at it; their start poses are known (the map's

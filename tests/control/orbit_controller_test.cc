@@ -3,6 +3,7 @@
 
 #include "mavis/control/orbit_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -237,6 +238,74 @@ TEST(OrbitController, BadInputStopsOrRepeatsAndNeverReturnsNaN) {
             OrbitStatus::kInvalidInput);  // robot on the target
 }
 
+TEST(OrbitController, RangeGainAndIntegralShapeTheHeadingOffset) {
+  OrbitControllerOptions o;
+  o.range_gain = 2.0;
+  OrbitController c(o);
+  const double d = c.desired_range_m();
+  const OrbitCommand cmd = c.Update(Tangent(1.1 * d, 0.3), kOrigin, {}, kDt);
+  EXPECT_NEAR(WrapAngle(cmd.desired_heading_rad - cmd.tangent_heading_rad),
+              std::atan2(2.0 * 0.1 * d, d), 1e-9);
+  // The integral: a steady range error turns the heading further in on every update, up to the
+  // bound, and a reset forgets it.
+  o.range_gain = 1.0;
+  o.range_integral_gain = 0.5;
+  o.range_integral_limit_m = 0.1;
+  OrbitController integ(o);
+  const OrbitRobotState far = Tangent(1.05 * d, 0.3);
+  const double first =
+      WrapAngle(integ.Update(far, kOrigin, {}, kDt).desired_heading_rad - (0.3 + kPi / 2.0));
+  EXPECT_NEAR(first, std::atan2(0.05 * d, d), 1e-9);  // nothing integrated yet
+  double offset = first;
+  for (int k = 0; k < 200; ++k) {
+    offset = WrapAngle(integ.Update(far, kOrigin, {}, kDt).desired_heading_rad - (0.3 + kPi / 2.0));
+  }
+  EXPECT_GT(offset, first + 0.01);
+  EXPECT_NEAR(offset, std::atan2(0.05 * d + 0.1, d), 1e-9);  // at the bound
+  integ.Reset();
+  EXPECT_NEAR(
+      WrapAngle(integ.Update(far, kOrigin, {}, kDt).desired_heading_rad - (0.3 + kPi / 2.0)), first,
+      1e-12);
+}
+
+TEST(OrbitController, SpacingRuleFromTheAngleAndItsFullSpeedAngle) {
+  OrbitControllerOptions o;
+  const double d = o.DesiredRange();
+  // The neighbour 20 deg ahead but farther out: the chord is longer than the set one (too far by
+  // the thesis rule: speed up), the angle is short of 30 deg (too close: slow down).
+  const std::vector<Eigen::Vector2d> nn = {OnCircle(1.8 * d, 20.0 * kDeg)};
+  OrbitController chord(o);
+  const OrbitCommand by_chord = chord.Update(Tangent(d, 0.0), kOrigin, nn, kDt);
+  ASSERT_LT(by_chord.chord_error_m, 0.0);
+  EXPECT_EQ(by_chord.rule, SpeedRule::kTooFarInFront);
+  o.spacing_rule_from_angle = true;
+  o.spacing_full_speed_deg = 10.0;
+  OrbitController angle(o);
+  const OrbitCommand by_angle = angle.Update(Tangent(d, 0.0), kOrigin, nn, kDt);
+  EXPECT_EQ(by_angle.rule, SpeedRule::kTooCloseInFront);
+  // 10 deg of error is the full speed limit.
+  EXPECT_NEAR(by_angle.desired_speed_mps, o.min_speed, 1e-12);
+  const std::vector<Eigen::Vector2d> near_set = {OnCircle(d, 25.0 * kDeg)};
+  OrbitController half(o);
+  EXPECT_NEAR(half.Update(Tangent(d, 0.0), kOrigin, near_set, kDt).desired_speed_mps,
+              0.5 * o.min_speed + 0.5 * o.nominal_speed, 1e-9);
+}
+
+TEST(OrbitController, SpacingIntegralKeepsPushingWhileTheGapStays) {
+  OrbitControllerOptions o;
+  o.spacing_integral_gain = 0.5;
+  OrbitController c(o);
+  const double d = o.DesiredRange();
+  // Neighbour 25 deg behind (too close): speed up, more with every update.
+  const std::vector<Eigen::Vector2d> nn = {OnCircle(d, -25.0 * kDeg)};
+  const double first = c.Update(Tangent(d, 0.0), kOrigin, nn, kDt).desired_speed_mps;
+  EXPECT_GT(first, o.nominal_speed);
+  double v = first;
+  for (int k = 0; k < 100; ++k) v = c.Update(Tangent(d, 0.0), kOrigin, nn, kDt).desired_speed_mps;
+  EXPECT_GT(v, first + 0.01);
+  EXPECT_LE(v, o.max_speed + 1e-12);
+}
+
 TEST(OrbitController, InvalidOptionsThrow) {
   OrbitControllerOptions o;
   o.min_speed = 0.5;  // above nominal
@@ -249,6 +318,18 @@ TEST(OrbitController, InvalidOptionsThrow) {
   EXPECT_THROW(OrbitController{o}, InvalidOptions);
   o.set_range_m = 1.0;  // the image-size rule is unused then
   EXPECT_NO_THROW(OrbitController{o});
+  o = {};
+  o.range_gain = 0.0;
+  EXPECT_THROW(OrbitController{o}, InvalidOptions);
+  o = {};
+  o.range_integral_gain = -0.1;
+  EXPECT_THROW(OrbitController{o}, InvalidOptions);
+  o = {};
+  o.spacing_full_speed_deg = 0.0;
+  EXPECT_THROW(OrbitController{o}, InvalidOptions);
+  o = {};
+  o.max_target_speed_feedforward = -1.0;
+  EXPECT_THROW(OrbitController{o}, InvalidOptions);
 }
 
 // Closed loop: ideal unicycles (or holonomic quadrotors) around a target moving on a slow
@@ -329,11 +410,23 @@ LoopResult RunOrbit(const OrbitControllerOptions& options, int num_robots, doubl
   return result;
 }
 
-// Unicycles: the thesis controller without target-motion feed-forward. Its range loop has a time
-// constant of d*/v = 5.5 s, so the error grows with the target's speed: measured RMS range /
-// spacing error 0.07 m / 1.9 deg (2 robots) at 0.02 m/s, 0.11 m / 2.9 deg at 0.03 m/s,
-// 0.18 m / 6.5 deg at 0.05 m/s, 1.1 m / 12 deg at 0.1 m/s. The tests use 0.03 m/s.
+// Unicycles. The thesis controller without target-motion feed-forward has a range loop time
+// constant of d*/v = 5.5 s, so its error grows with the target's speed: measured RMS range /
+// spacing error (2 robots) 0.07 m / 1.9 deg at 0.02 m/s, 0.11 m / 2.9 deg at 0.03 m/s, 0.17 m /
+// 5.5 deg at 0.05 m/s, 0.69 m / 9.5 deg at 0.1 m/s. With the target's velocity fed forward (the
+// default) 0.006 m / 0.4 deg at 0.03 m/s and 0.06 m / 1.3 deg at 0.1 m/s.
 constexpr double kUnicycleTargetSpeed = 0.03;
+
+// The gains the follow pipeline uses (pipelines/follow.cc): a stiffer range loop with a slow
+// integral, and the Table 5.1 rule at full speed from 10 deg of spacing error, on the angle.
+OrbitControllerOptions TunedOptions() {
+  OrbitControllerOptions o;
+  o.range_gain = 2.0;
+  o.range_integral_gain = 0.05;
+  o.spacing_rule_from_angle = true;
+  o.spacing_full_speed_deg = 10.0;
+  return o;
+}
 
 TEST(OrbitControllerClosedLoop, TwoUnicyclesConvergeAroundAMovingTarget) {
   const LoopResult r = RunOrbit({}, 2, 150.0, kUnicycleTargetSpeed);
@@ -351,6 +444,27 @@ TEST(OrbitControllerClosedLoop, ThreeUnicyclesConvergeAroundAMovingTarget) {
   EXPECT_LT(r.range_rms_m, 0.2);
   EXPECT_LT(r.spacing_rms_deg, 7.0);
   EXPECT_GE(r.min_in_view_fraction, 0.95);
+}
+
+TEST(OrbitControllerClosedLoop, TargetVelocityFeedforwardRemovesTheUnicycleLagAtAFasterTarget) {
+  // At 0.1 m/s (a third of the orbit speed) the thesis controller lags by tenths of a metre; with
+  // the target's velocity fed forward the orbit is flown relative to the target.
+  OrbitControllerOptions thesis;
+  thesis.target_velocity_feedforward = false;
+  const LoopResult lagging = RunOrbit(thesis, 3, 150.0, 0.1);
+  EXPECT_GT(lagging.range_rms_m, 0.3);
+  EXPECT_GT(lagging.spacing_rms_deg, 5.0);
+  const LoopResult fed = RunOrbit({}, 3, 150.0, 0.1);
+  RecordProperty("range_rms_m", std::to_string(fed.range_rms_m));
+  EXPECT_LT(fed.range_rms_m, 0.1);
+  EXPECT_LT(fed.spacing_rms_deg, 3.0);
+  EXPECT_GE(fed.min_in_view_fraction, 0.95);
+  const LoopResult tuned = RunOrbit(TunedOptions(), 3, 150.0, 0.1);
+  RecordProperty("tuned_range_rms_m", std::to_string(tuned.range_rms_m));
+  RecordProperty("tuned_spacing_rms_deg", std::to_string(tuned.spacing_rms_deg));
+  EXPECT_LT(tuned.range_rms_m, 0.05);
+  EXPECT_LT(tuned.spacing_rms_deg, 1.5);
+  EXPECT_GE(tuned.min_in_view_fraction, 0.95);
 }
 
 TEST(OrbitControllerClosedLoop, WithoutTheOrbitRateFeedforwardTheRangeLags) {
@@ -378,6 +492,96 @@ TEST(OrbitControllerClosedLoop, ThreeQuadrotorsConvergeAroundAFasterTarget) {
   // Without the target velocity the range loop alone lags the target.
   const LoopResult blind = RunOrbit(o, 3, 150.0, 0.1, /*give_target_velocity=*/false);
   EXPECT_GT(blind.range_rms_m, 0.3);
+}
+
+// One unicycle orbiting a target that moves on a straight line at constant velocity: the mean
+// range error after convergence (steady-state bias) and the RMS and worst range error.
+struct StraightLoopResult {
+  double mean_error_m = 0.0;
+  double rms_error_m = 0.0;
+  double max_abs_error_m = 0.0;
+  double in_view_fraction = 0.0;
+};
+
+StraightLoopResult OrbitTargetOnALine(const OrbitControllerOptions& options,
+                                      const Eigen::Vector2d& v_target, double duration_s,
+                                      double converge_s, bool give_target_velocity = true) {
+  OrbitController controller(options);
+  const double d = options.DesiredRange();
+  OrbitRobotState robot;
+  robot.p_world = OnCircle(1.2 * d, -0.5);
+  robot.yaw_rad = WrapAngle(-0.5 + kPi / 2.0);
+  const int steps = static_cast<int>(duration_s / kDt);
+  const int measure_from = static_cast<int>(converge_s / kDt);
+  double sum = 0.0, sum_sq = 0.0, worst = 0.0;
+  int n = 0, in_view = 0;
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Vector2d target = k * kDt * v_target;
+    const OrbitCommand c = controller.Update(
+        robot, target, {}, kDt, give_target_velocity ? v_target : Eigen::Vector2d::Zero());
+    EXPECT_EQ(c.status, OrbitStatus::kOk);
+    if (k >= measure_from) {
+      const double e = (target - robot.p_world).norm() - d;
+      sum += e;
+      sum_sq += e * e;
+      worst = std::max(worst, std::abs(e));
+      ++n;
+      const Eigen::Vector2d to_t = target - robot.p_world;
+      const double camera_axis = robot.yaw_rad + kPi / 2.0;
+      if (std::abs(WrapAngle(std::atan2(to_t.y(), to_t.x()) - camera_axis)) <= 25.0 * kDeg) {
+        ++in_view;
+      }
+    }
+    robot.p_world +=
+        kDt * c.v_mps * Eigen::Vector2d(std::cos(robot.yaw_rad), std::sin(robot.yaw_rad));
+    robot.yaw_rad = WrapAngle(robot.yaw_rad + kDt * c.omega_radps);
+    robot.speed_mps = c.v_mps;
+  }
+  StraightLoopResult r;
+  r.mean_error_m = sum / std::max(n, 1);
+  r.rms_error_m = std::sqrt(sum_sq / std::max(n, 1));
+  r.max_abs_error_m = worst;
+  r.in_view_fraction = in_view / std::max(n + 0.0, 1.0);
+  return r;
+}
+
+TEST(OrbitControllerClosedLoop, UnicycleHasNoSteadyRangeBiasAroundATargetAtConstantVelocity) {
+  // The target crosses the orbit's frame at 0.05 and 0.1 m/s (a sixth and a third of the orbit
+  // speed); after 30 s of convergence the range error stays within 5 cm at every step.
+  for (const Eigen::Vector2d& v :
+       {Eigen::Vector2d(0.05, 0.0), Eigen::Vector2d(-0.06, 0.08), Eigen::Vector2d(0.0, -0.1)}) {
+    const StraightLoopResult r = OrbitTargetOnALine({}, v, 150.0, 30.0);
+    RecordProperty("max_abs_range_error_m", std::to_string(r.max_abs_error_m));
+    EXPECT_LT(std::abs(r.mean_error_m), 0.02) << v.transpose();
+    EXPECT_LT(r.max_abs_error_m, 0.05) << v.transpose();
+    EXPECT_GE(r.in_view_fraction, 0.99) << v.transpose();
+  }
+}
+
+TEST(OrbitControllerClosedLoop, FilteredTargetVelocityStillRemovesTheSteadyBias) {
+  // The follow pipeline low-passes the estimated velocity and caps it (pipelines/follow.cc); a
+  // constant velocity below the cap passes the filter unchanged once it has settled.
+  OrbitControllerOptions o;
+  o.target_velocity_filter_s = 2.0;
+  o.max_target_speed_feedforward = 0.06;
+  const StraightLoopResult r = OrbitTargetOnALine(o, {0.03, -0.04}, 150.0, 30.0);
+  EXPECT_LT(std::abs(r.mean_error_m), 0.02);
+  EXPECT_LT(r.max_abs_error_m, 0.05);
+  // Above the cap only the capped part is fed forward: the rest lags as without feed-forward.
+  const StraightLoopResult capped = OrbitTargetOnALine(o, {0.0, -0.1}, 150.0, 30.0);
+  EXPECT_GT(capped.max_abs_error_m, 0.05);
+}
+
+TEST(OrbitControllerClosedLoop, WithoutTheTargetVelocityTheUnicycleRangeIsBiased) {
+  // What the feed-forward removes: the thesis' blend alone (and no target velocity) lags a
+  // target at 0.1 m/s by tenths of a metre.
+  OrbitControllerOptions thesis;
+  thesis.target_velocity_feedforward = false;
+  const StraightLoopResult r = OrbitTargetOnALine(thesis, {0.0, -0.1}, 150.0, 30.0);
+  EXPECT_GT(r.max_abs_error_m, 0.2);
+  const StraightLoopResult blind =
+      OrbitTargetOnALine({}, {0.0, -0.1}, 150.0, 30.0, /*give_target_velocity=*/false);
+  EXPECT_GT(blind.max_abs_error_m, 0.2);
 }
 
 }  // namespace

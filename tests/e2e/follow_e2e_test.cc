@@ -22,13 +22,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What the loop on estimates measures on this 30 s run now (range 0.46 m, spacing 8.2 deg, in
-// view 100 %, target 0.27 m RMS over all measured steps and 0.32 m over those with > 10 points,
-// ATE 0.08 / 0.12 m; docs/coslam.md) with a margin, so that a regression fails. The range and
-// spacing are the orbit controller's lag behind the moving target (it shows the same on truth),
-// not the estimator's.
-constexpr double kFollowE2eRangeRms = 0.7;     // m
-constexpr double kFollowE2eSpacingRms = 11.0;  // deg
+// What the loop on estimates measures on this 30 s run now (range 0.10 m, spacing 4.3 deg, in
+// view 100 %, target 0.17 m RMS over the steps with > 10 points, ATE 0.08 / 0.12 m;
+// docs/coslam.md) with a margin, so that a regression fails. Before the target-velocity
+// feed-forward of the orbit controller the range was 0.46 m and the spacing 8.2 deg (its lag
+// behind the moving target).
+constexpr double kFollowE2eRangeRms = 0.2;    // m
+constexpr double kFollowE2eSpacingRms = 7.0;  // deg
 constexpr double kFollowE2eInView = 0.9;
 constexpr double kFollowE2eTargetRmsAll = 0.45;  // m
 constexpr double kFollowE2eTargetRms = 0.5;      // m, steps with > 10 dynamic points

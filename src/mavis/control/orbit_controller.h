@@ -12,7 +12,9 @@
 //    at the orbit centre side), range along the camera axis d = cos(psi + s pi/2 - psi_t) |p_t -
 //    p|;
 //  - blend r = 1 - d*/d; desired heading = direction of r u(psi_t) + (1 - r) u(psi_c): too far
-//    turns in, too close turns out; clamped to psi_c +- half FOV so the target stays in view;
+//    turns in, too close turns out; clamped to psi_c +- half FOV so the target stays in view.
+//    That is a heading atan((d - d*) / d*) off the tangent; range_gain k and an integral (both
+//    off by default) make it atan((k e + ki int(e dt)) / d*), e = d - d*;
 //  - yaw loop omega = kp e + kd de/dt + kdd d2e/dt2 (+ the orbit rate s v / |p_t - p| as feed-
 //    forward, which the thesis code lacks and without which the heading lag makes the robot
 //    settle ~0.35 m outside the set range at 0.3 m/s);
@@ -21,9 +23,16 @@
 //    p|; Table 5.1 picks the speed limit (too close: speed up if the neighbour is behind, slow down
 //    if it is in front; too far: the reverse); v_des = r2 v_lim + (1 - r2) v_nominal, r2 =
 //    |e_alpha| / (pi/4);
+//    (phase-angle variant: too close / too far from e_alpha instead of e_d; r2 reaches 1 at
+//    spacing_full_speed_deg, thesis 45 deg; optional integral on the signed r2);
+//  - target-velocity feed-forward (not in the thesis code): the heading blend and v_des are flown
+//    relative to the target and the target's velocity is added: a unicycle drives the direction
+//    of v_des u(desired) + v_target (clamped like the heading) at its length along it, with the
+//    turn rate of that sum as the yaw feed-forward; without it a unicycle settles about
+//    d* |v_target| / v off the set range;
 //  - speed loop (per update, as coded): v <- v + kv e_v + kv_d de_v + kv_dd d2e_v, e_v = v_des - v
-//    measured, clipped to +-(v_nominal + 0.1); v is the speed relative to the target, and the
-//    target's velocity, when given, is added to the commanded velocity (feed-forward).
+//    measured, clipped to +-(v_nominal + 0.1) (plus the fed-forward target speed); a quadrotor
+//    runs it on its speed relative to the target and adds the target's velocity to its command.
 // Outputs: (v, omega) for a unicycle ground robot, and for a quadrotor a world-frame horizontal
 // velocity along the desired heading plus the yaw rate that points its forward camera at the
 // target (a holonomic vehicle needs no tangent heading lag, so its velocity takes the desired
@@ -56,6 +65,9 @@ struct OrbitControllerOptions {
   OrbitPlatform platform = OrbitPlatform::kUnicycle;
   OrbitDirection direction = OrbitDirection::kCounterClockwise;
   double half_fov_deg = 25.0;  // heading clamp around the tangent heading
+  // The blend's range d: along the camera axis as the thesis code (true), or the distance to the
+  // target (false; the two agree on the tangent). A target behind the camera turns out either way.
+  bool blend_on_camera_axis = false;
 
   // Yaw loop. The thesis code's (Kp, Kd, "Ki" on the second difference) = (1, 2, 3) act per
   // 0.1 s step; these are the same gains per second.
@@ -64,10 +76,40 @@ struct OrbitControllerOptions {
   double yaw_kdd = 0.03;      // s (times d2e/dt2 in rad/s^2)
   double max_yaw_rate = 4.0;  // rad/s; <= 0 disables the limit (the code has it disabled)
   bool orbit_rate_feedforward = true;
-  // kQuadrotor: add the target's velocity to the commanded velocity (thesis code: none). Without
-  // it a target at 0.1 m/s leaves ~0.6 m RMS range error; with it ~0.02 m (closed-loop tests).
-  // A unicycle ignores it (see orbit_controller.cc).
+  // Add the target's velocity to the commanded velocity (thesis code: none): the orbit is then
+  // flown relative to the target. Without it a quadrotor around a target at 0.1 m/s leaves ~0.6 m
+  // RMS range error, with it ~0.02 m; a unicycle settles d* v_target / v outside (or inside) the
+  // set range (closed-loop tests). A unicycle drives the direction of the sum, clamped like the
+  // heading, at its length.
   bool target_velocity_feedforward = true;
+  // The unicycle's feed-forward speed is limited to this (m/s): a target velocity estimate that
+  // jumps with its point set must not throw the robot off its orbit.
+  double max_target_speed_feedforward = 0.15;
+  // Time constant (s) of a first-order low-pass on the fed-forward target velocity, which starts
+  // from zero (0 = none). An estimated velocity jitters from step to step, and at a third of the
+  // orbit speed its jitter turns a unicycle's heading by tens of degrees.
+  double target_velocity_filter_s = 0.0;
+
+  // Range loop. The thesis' blend r = 1 - d*/d turns the heading atan(k (d - d*) / d*) off the
+  // tangent with k = range_gain = 1, a radial time constant of d*/v (7.7 s at 2.3 m and 0.3 m/s).
+  double range_gain = 1.0;
+  // Integral action on the range error (1/s; 0 = none): the heading offset is taken from
+  // e + range_integral_gain * integral(e dt), e = d - d*, which removes what the feed-forward
+  // leaves (heading lag, a biased target velocity). The integral term is bounded by
+  // range_integral_limit_m, and it holds while the heading is clamped (anti-windup).
+  double range_integral_gain = 0.0;
+  double range_integral_limit_m = 0.5;
+
+  // Spacing (Table 5.1). too close / too far from the angle error e_alpha (phase-angle control,
+  // true) or from the chord error e_d as the thesis code (false); they agree when both robots are
+  // at the same range, and the angle is what the spacing goal is measured on.
+  bool spacing_rule_from_angle = false;
+  // r2 = |e_alpha| / spacing_full_speed_deg (thesis: 45 deg): the angle error at which the speed
+  // limit of the rule is reached.
+  double spacing_full_speed_deg = 45.0;
+  // Integral action on the spacing (1/s; 0 = none): r2 of the rule, signed (+ speed up), is
+  // integrated and added, bounded by 1.
+  double spacing_integral_gain = 0.0;
 
   // Table 5.1 speeds.
   double nominal_speed = 0.3;  // m/s
@@ -142,7 +184,7 @@ class OrbitController {
 
   // One update. neighbours: the other robots' positions; the nearest one sets the spacing.
   // v_world_target: the target's velocity estimate (e.g. from its position-velocity KF), fed
-  // forward by a quadrotor (a unicycle ignores it); zero for a still or unknown target.
+  // forward (target_velocity_feedforward); zero for a still or unknown target.
   OrbitCommand Update(const OrbitRobotState& robot, const Eigen::Vector2d& p_world_target,
                       std::span<const Eigen::Vector2d> neighbours_p_world, double dt_s,
                       const Eigen::Vector2d& v_world_target = Eigen::Vector2d::Zero());
@@ -161,6 +203,9 @@ class OrbitController {
   };
   ErrorHistory yaw_;  // heading error (unicycle) or camera-to-target yaw error (quadrotor)
   ErrorHistory speed_;
+  double range_integral_m_s_ = 0.0;  // integral of (d - d*) dt
+  double spacing_integral_s_ = 0.0;  // integral of the signed r2 dt
+  Eigen::Vector2d v_target_filtered_ = Eigen::Vector2d::Zero();
   double speed_command_ = 0.0;
   bool has_speed_command_ = false;
   OrbitCommand last_;

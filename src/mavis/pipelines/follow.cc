@@ -81,6 +81,14 @@ control::OrbitControllerOptions FollowOptions::DefaultOrbitOptions() {
   o.nominal_speed = 0.25;
   o.max_speed = 0.35;
   o.min_speed = 0.15;
+  // Issue 9: the target's velocity is fed forward (the controller's default), through a 2 s
+  // low-pass and capped at 0.06 m/s, because the estimate's velocity (its KF) jitters and jumps
+  // with the point set. The other gains stay the thesis': on arena_orbit a stiffer range loop
+  // (range_gain 2, with or without the feed-forward) changed the robots' motion enough to break
+  // the map (ATE 2-4 m, 4 runs), and the faster spacing rule (full speed at 20 deg, from the
+  // angle) gave 1.2 deg spacing but 0.23 m range RMS. Raise the cap for a faster target.
+  o.target_velocity_filter_s = 2.0;
+  o.max_target_speed_feedforward = 0.06;
   return o;
 }
 
