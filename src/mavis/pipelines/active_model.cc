@@ -100,18 +100,8 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
   result.ground_truth = studio.ground_truth();
   result.observable_ground_truth = studio.observable_ground_truth();
   result.observable_fraction = studio.observable_fraction();
-  internal::CaptureReconstructionOptions recon_options{
-      .camera = options.camera,
-      .match_neighbors = options.match_neighbors,
-      .match_max_axis_angle_deg = options.match_max_axis_angle_deg,
-      .sift = options.sift,
-      .matching = options.matching,
-      .sfm = options.sfm,
-      .dense = options.dense,
-      .reuse_depth_maps = options.reuse_depth_maps};
-  if (recon_options.dense.surface_region.isEmpty()) {
-    recon_options.dense.surface_region = options.RegionOfInterest();
-  }
+  const internal::CaptureReconstructionOptions recon_options =
+      internal::ReconstructionOptionsOf(options, options.reuse_depth_maps);
 
   internal::CaptureState state;
   auto capture = [&](const SE3d& T_world_cam, int iteration) {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "mavis/io/ply.h"
-#include "mavis/io/tum_trajectory.h"
 #include "mavis/pipelines/active_model.h"
+#include "mavis/pipelines/internal/capture_reconstruction.h"
 #include "mavis/pipelines/run_folder.h"
 
 namespace mavis::pipelines {
@@ -126,14 +126,7 @@ void WriteActiveModelRun(const std::filesystem::path& out, const ActiveModelResu
         it.flight.render_s);
   }
   WriteTextFile(out / "iterations.csv", table.str());
-  Trajectory poses;
-  for (std::size_t i = 0; i < result.T_world_cams.size(); ++i) {
-    poses.push_back(StampedPose{.t_ns = static_cast<Timestamp>(i) * 1'000'000'000,
-                                .T_world_x = result.T_world_cams[i]});
-  }
-  io::WriteTumTrajectory(
-      out / "poses.tum", poses,
-      io::TumWriteOptions{.time_decimals = 0, .comment = "T_world_cam of every image; t = index"});
+  internal::WriteCapturePoses(out / "poses.tum", result.T_world_cams);
   std::ostringstream path;
   path << "x_m,y_m,z_m\n";
   for (const Eigen::Vector3d& p : result.flight_path_world) {

@@ -9,7 +9,6 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/io/ply.h"
-#include "mavis/io/tum_trajectory.h"
 #include "mavis/pipelines/internal/capture_reconstruction.h"
 #include "mavis/pipelines/internal/structure_studio.h"
 #include "mavis/pipelines/run_folder.h"
@@ -50,18 +49,8 @@ CapturePlanModelResult FlyAndReconstruct(const ActiveModelOptions& options,
   result.render_s = SecondsSince(t);
   spdlog::info("model: {}: reconstructing {} images", name, T_world_cams.size());
   t = Clock::now();
-  internal::CaptureReconstructionOptions recon_options{
-      .camera = options.camera,
-      .match_neighbors = options.match_neighbors,
-      .match_max_axis_angle_deg = options.match_max_axis_angle_deg,
-      .sift = options.sift,
-      .matching = options.matching,
-      .sfm = options.sfm,
-      .dense = options.dense,
-      .reuse_depth_maps = false};
-  if (recon_options.dense.surface_region.isEmpty()) {
-    recon_options.dense.surface_region = options.RegionOfInterest();
-  }
+  const internal::CaptureReconstructionOptions recon_options =
+      internal::ReconstructionOptionsOf(options, /*reuse_depth_maps=*/false);
   internal::CaptureReconstruction rec = internal::ReconstructCapture(recon_options, &state);
   result.recon_s = SecondsSince(t);
   result.mvs_s = rec.mvs_s;
@@ -134,14 +123,7 @@ void WriteCapturePlanModelRun(const std::filesystem::path& out,
                               const CapturePlanModelResult& result) {
   std::filesystem::create_directories(out);
   if (!result.surface.triangles.empty()) io::WritePly(out / "model.ply", result.surface);
-  Trajectory poses;
-  for (std::size_t i = 0; i < result.T_world_cams.size(); ++i) {
-    poses.push_back(StampedPose{.t_ns = static_cast<Timestamp>(i) * 1'000'000'000,
-                                .T_world_x = result.T_world_cams[i]});
-  }
-  io::WriteTumTrajectory(
-      out / "poses.tum", poses,
-      io::TumWriteOptions{.time_decimals = 0, .comment = "T_world_cam of every image; t = index"});
+  internal::WriteCapturePoses(out / "poses.tum", result.T_world_cams);
   WriteTextFile(out / "metrics.json", FormatCapturePlanMetricsJson(result));
 }
 

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "mavis/geometry/trajectory.h"
+#include "mavis/io/tum_trajectory.h"
 #include "mavis/recon/sfm_problem.h"
 
 namespace mavis::pipelines::internal {
@@ -108,6 +110,31 @@ CaptureReconstruction ReconstructCapture(const CaptureReconstructionOptions& opt
     if (!options.dense.keep_depth_maps) result.dense.depth_maps.clear();
   }
   return result;
+}
+
+CaptureReconstructionOptions ReconstructionOptionsOf(const ActiveModelOptions& options,
+                                                     bool reuse_depth_maps) {
+  CaptureReconstructionOptions out{.camera = options.camera,
+                                   .match_neighbors = options.match_neighbors,
+                                   .match_max_axis_angle_deg = options.match_max_axis_angle_deg,
+                                   .sift = options.sift,
+                                   .matching = options.matching,
+                                   .sfm = options.sfm,
+                                   .dense = options.dense,
+                                   .reuse_depth_maps = reuse_depth_maps};
+  if (out.dense.surface_region.isEmpty()) out.dense.surface_region = options.RegionOfInterest();
+  return out;
+}
+
+void WriteCapturePoses(const std::filesystem::path& file, const std::vector<SE3d>& T_world_cams) {
+  Trajectory poses;
+  for (std::size_t i = 0; i < T_world_cams.size(); ++i) {
+    poses.push_back(StampedPose{.t_ns = static_cast<Timestamp>(i) * 1'000'000'000,
+                                .T_world_x = T_world_cams[i]});
+  }
+  io::WriteTumTrajectory(
+      file, poses,
+      io::TumWriteOptions{.time_decimals = 0, .comment = "T_world_cam of every image; t = index"});
 }
 
 }  // namespace mavis::pipelines::internal

@@ -5,6 +5,7 @@
 // nearest views looking alike (verified once), known-pose SfM for the sparse anchors, then the
 // linear mesh MVS, fusion and Poisson. Depth maps of images already solved are reused.
 
+#include <filesystem>
 #include <map>
 #include <string>
 #include <utility>
@@ -15,6 +16,7 @@
 #include "mavis/geometry/se3.h"
 #include "mavis/geometry/sparse_model.h"
 #include "mavis/nbv/camera_view.h"
+#include "mavis/pipelines/active_model.h"
 #include "mavis/recon/dense_reconstruction.h"
 #include "mavis/recon/feature_database.h"
 #include "mavis/recon/incremental_sfm.h"
@@ -52,5 +54,13 @@ struct CaptureReconstruction {
 
 CaptureReconstruction ReconstructCapture(const CaptureReconstructionOptions& options,
                                          CaptureState* state);
+
+// The reconstruction settings of an active-modeling run; the Poisson surface is cropped to its
+// region of interest unless the dense options already name a region.
+CaptureReconstructionOptions ReconstructionOptionsOf(const ActiveModelOptions& options,
+                                                     bool reuse_depth_maps);
+
+// poses.tum of a run folder: T_world_cam of every image, t = its index in seconds.
+void WriteCapturePoses(const std::filesystem::path& file, const std::vector<SE3d>& T_world_cams);
 
 }  // namespace mavis::pipelines::internal
