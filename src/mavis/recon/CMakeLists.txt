@@ -12,6 +12,7 @@ set(_recon_srcs
   incremental_sfm.cc
   sfm_problem.cc
   internal/sfm_mapper.cc
+  internal/sfm_mapper_active_search.cc
   internal/model_merge.cc
   sfm_evaluation.cc)
 set(_recon_deps mavis::base mavis::geometry mavis::cameras opencv_core opencv_imgproc
