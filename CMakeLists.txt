@@ -19,6 +19,18 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# The 75 test and benchmark programs each carry the full debug info of the libraries they link
+# (about 100 MB apiece, 11 GB per build tree). Compressing it at link time and keeping the static
+# libraries thin (they reference the objects instead of copying them) cuts the tree by roughly
+# two thirds without touching compile flags, so ccache keeps hitting and gdb still reads it.
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-Wl,--compress-debug-sections=zlib" MAVIS_LINKER_COMPRESSES_DEBUG)
+if(MAVIS_LINKER_COMPRESSES_DEBUG)
+  add_link_options("-Wl,--compress-debug-sections=zlib")
+endif()
+set(CMAKE_CXX_ARCHIVE_CREATE "<CMAKE_AR> qcT <TARGET> <LINK_FLAGS> <OBJECTS>")
+set(CMAKE_CXX_ARCHIVE_APPEND "<CMAKE_AR> qT <TARGET> <LINK_FLAGS> <OBJECTS>")
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(MAVIS_WARNINGS_AS_ERRORS)
   add_compile_options(-Werror)
