@@ -7,3 +7,6 @@ mavis_add_test(coslam_system_test
   SRCS co_slam_system_test.cc target_estimator_test.cc metric_alignment_test.cc
        plausible_point_test.cc
   DEPS mavis::coslam mavis::cameras mavis::geometry)
+
+# Tests of the background bundle adjustment and the per-step speed work (their own owner).
+include(${CMAKE_CURRENT_LIST_DIR}/speed.cmake OPTIONAL)
