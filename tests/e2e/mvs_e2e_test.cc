@@ -11,6 +11,7 @@
 #include "mavis/recon/dense_reconstruction.h"
 #include "mavis/sim/scenario.h"
 #include "mvs_sim_scene.h"
+#include "test_support.h"
 
 namespace mavis {
 namespace {
@@ -49,7 +50,7 @@ vehicles:
 )";
 
 TEST(MvsE2eTest, StructureCircleIsAccurateAndComplete) {
-  const fs::path out = fs::temp_directory_path() / "mavis_mvs_e2e";
+  const fs::path out = testing::TestTempDir() / "run";
   fs::remove_all(out);
   sim::Scenario scenario = sim::ParseScenarioYaml(kScenario, "structure_mvs_short.yaml");
   scenario.path.clear();  // parsed from a string: there is no file for the export to copy

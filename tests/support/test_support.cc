@@ -2,6 +2,12 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -12,6 +18,40 @@ std::filesystem::path SharedDataDir() {
   return std::filesystem::path("..") / "shared" / "data";
 }
 
+namespace {
+
+// The folders TestTempDir made, removed when the process ends (MAVIS_KEEP_TEST_DIRS=1 keeps
+// them to look at): unique names would otherwise pile up run after run.
+class TempDirs {
+ public:
+  ~TempDirs() {
+    const char* keep = std::getenv("MAVIS_KEEP_TEST_DIRS");
+    if (keep != nullptr && std::string(keep) == "1") return;
+    for (const auto& dir : dirs_) {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  }
+  void Add(const std::filesystem::path& dir) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& d : dirs_) {
+      if (d == dir) return;
+    }
+    dirs_.push_back(dir);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+TempDirs& MadeDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+}  // namespace
+
 std::filesystem::path TestTempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = "mavis_test";
@@ -19,8 +59,11 @@ std::filesystem::path TestTempDir() {
   for (char& c : name) {
     if (c == '/') c = '_';
   }
+  // The process id keeps two runs of one test (two checkouts testing at once) apart.
+  name += "_" + std::to_string(::getpid());
   const auto dir = std::filesystem::temp_directory_path() / name;
   std::filesystem::create_directories(dir);
+  MadeDirs().Add(dir);
   return dir;
 }
 

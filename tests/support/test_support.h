@@ -20,8 +20,8 @@ namespace mavis::testing {
 // directory; MAVIS_SHARED_DATA overrides).
 std::filesystem::path SharedDataDir();
 
-// A fresh folder under the system temp dir, unique per test case, removed at process exit is
-// not guaranteed: tests write only small files.
+// A folder under the system temp dir, unique per test case and process, removed when the
+// process ends (MAVIS_KEEP_TEST_DIRS=1 keeps it).
 std::filesystem::path TestTempDir();
 
 // Writes `content` to TestTempDir()/name and returns the path.
