@@ -133,6 +133,39 @@ TEST(FlyPlan, FliesASquareOfCapturesOnItsEstimate) {
   }
 }
 
+TEST(FlyPlan, AContinuedFlightKeepsTheEstimatesOffset) {
+  // The vehicle believes it is 0.4 m east and 0.2 m south of where it hovers (an earlier
+  // flight's drift): it flies the plan in its belief, so every true capture is off by that much,
+  // and the next flight starts from this one's last truth and estimate.
+  const SquarePlan plan = Square();
+  PlanFlightStart start = PlanFlightStart::At(plan.start);
+  const Eigen::Vector3d offset(0.4, -0.2, 0.0);
+  start.p_world_true = plan.start - offset;
+  const PlanFlightOptions options;
+  const PlanFlightResult r = FlyPlan(start, plan.waypoints, plan.captures, options);
+  ASSERT_EQ(r.status, PlanFlightStatus::kOk) << r.message;
+  ASSERT_FALSE(r.true_path.empty());
+  EXPECT_LT((r.true_path.front().T_world_x.translation() - start.p_world_true).norm(), 1e-9);
+  // The estimate starts at the believed position; the first measurements move it by their noise.
+  EXPECT_LT((r.estimated_path.front().T_world_x.translation() - plan.start).norm(), 0.05);
+  for (const PlanCapture& c : r.captures) {
+    SCOPED_TRACE(c.index);
+    ASSERT_TRUE(c.captured) << c.message;
+    // Seed 1 without the offset: at most 0.08 m from the request.
+    const Eigen::Vector3d expected = c.T_world_cam_requested.translation() - offset;
+    EXPECT_LT((c.T_world_cam_true.translation() - expected).norm(), 0.15);
+    EXPECT_GT(c.position_error_m, 0.25);
+  }
+  EXPECT_GT(r.final_drift_m, 0.3);
+
+  const PlanFlightStart next = PlanFlightStart::ContinueFrom(r);
+  EXPECT_EQ(next.p_world_true, r.true_path.back().T_world_x.translation());
+  EXPECT_EQ(next.p_world_estimated, r.estimated_path.back().T_world_x.translation());
+  ASSERT_TRUE(next.yaw_true_rad && next.yaw_estimated_rad);
+  EXPECT_NEAR(*next.yaw_true_rad, *next.yaw_estimated_rad, 0.05);
+  EXPECT_NEAR((next.p_world_estimated - next.p_world_true).norm(), r.final_drift_m, 1e-9);
+}
+
 TEST(FlyPlan, SameSeedSameFlightOtherSeedOtherNoise) {
   const Eigen::Vector3d start(0.0, 0.0, 3.0);
   const std::vector<Eigen::Vector3d> waypoints = {{3.0, 0.0, 3.0}, {3.0, 0.0, 4.0}};

@@ -114,6 +114,9 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
   // Flies a path through capture poses (on its vertices) and captures the images: with the
   // simulated vehicle on its own estimate (plan_flight.h), the images are rendered where it
   // truly is when it captures; kinematically, where the plan says.
+  // The flown vehicle between flights: where it truly hovers and what it believes (the next
+  // plan starts from its belief, and its estimator keeps its drift).
+  std::optional<PlanFlightStart> vehicle;
   auto fly = [&](const Eigen::Vector3d& start_world, const std::vector<Eigen::Vector3d>& waypoints,
                  const std::vector<SE3d>& requests, int iteration) -> FlightLeg {
     FlightLeg leg;
@@ -131,7 +134,9 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
     }
     PlanFlightOptions flight = options.flight;
     flight.seed = options.flight.seed + static_cast<std::uint64_t>(iteration);
-    const PlanFlightResult r = FlyPlan(start_world, waypoints, requests, flight);
+    const PlanFlightResult r =
+        FlyPlan(vehicle ? *vehicle : PlanFlightStart::At(start_world), waypoints, requests, flight);
+    vehicle = PlanFlightStart::ContinueFrom(r);
     leg.flight_s = r.duration_s;
     leg.tracking_rms_m = r.tracking_rms_m;
     leg.tracking_max_m = r.tracking_max_m;
@@ -241,8 +246,9 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
     }
     t = Clock::now();
     const double plan_cpu = ProcessCpuSeconds();
-    it.plan = nbv::PlanNextBestViews(it.surface, coverage, views, options.camera,
-                                     result.flight_path_world.back(), planner);
+    const Eigen::Vector3d from =
+        vehicle ? vehicle->p_world_estimated : result.flight_path_world.back();
+    it.plan = nbv::PlanNextBestViews(it.surface, coverage, views, options.camera, from, planner);
     it.plan_s = SecondsSince(t);
     it.plan_cpu_s = ProcessCpuSeconds() - plan_cpu;
     if (it.plan.status != nbv::PlanStatus::kOk) {
@@ -258,7 +264,6 @@ ActiveModelResult RunActiveModel(const ActiveModelOptions& options,
                     it.plan_cpu_s, it.plan.path_length_m));
     std::vector<SE3d> requests;
     for (const nbv::PlannedView& v : it.plan.views) requests.push_back(v.T_world_cam);
-    const Eigen::Vector3d from = result.flight_path_world.back();
     leg = fly(from, it.plan.path_world, requests, iteration + 1);
     new_views = leg.num_captured;
     if (options.fly_vehicle) {

@@ -327,15 +327,48 @@ const char* PlanFlightStatusName(PlanFlightStatus status) {
   return "unknown";
 }
 
+PlanFlightStart PlanFlightStart::At(const Eigen::Vector3d& p_world) {
+  PlanFlightStart start;
+  start.p_world_true = p_world;
+  start.p_world_estimated = p_world;
+  return start;
+}
+
+PlanFlightStart PlanFlightStart::ContinueFrom(const PlanFlightResult& previous) {
+  MAVIS_CHECK(!previous.true_path.empty() && !previous.estimated_path.empty());
+  const SE3d& T_true = previous.true_path.back().T_world_x;
+  const SE3d& T_estimated = previous.estimated_path.back().T_world_x;
+  PlanFlightStart start;
+  start.p_world_true = T_true.translation();
+  start.p_world_estimated = T_estimated.translation();
+  start.yaw_true_rad = sim::YawOf(T_true.rotation());
+  start.yaw_estimated_rad = sim::YawOf(T_estimated.rotation());
+  return start;
+}
+
 PlanFlightResult FlyPlan(const Eigen::Vector3d& start_world,
+                         const std::vector<Eigen::Vector3d>& waypoints_world,
+                         const std::vector<SE3d>& T_world_cams, const PlanFlightOptions& options) {
+  return FlyPlan(PlanFlightStart::At(start_world), waypoints_world, T_world_cams, options);
+}
+
+PlanFlightResult FlyPlan(const PlanFlightStart& start,
                          const std::vector<Eigen::Vector3d>& waypoints_world,
                          const std::vector<SE3d>& T_world_cams, const PlanFlightOptions& options) {
   const Clock::time_point wall_start = Clock::now();
   options.Check();
 
-  // The polyline and where each capture lies on it.
-  if (!start_world.allFinite()) {
-    throw InvalidOptions(fmt::format("FlyPlan: start {} is not finite", Format(start_world)));
+  // The polyline (from where the vehicle believes it is) and where each capture lies on it.
+  const Eigen::Vector3d& start_world = start.p_world_estimated;
+  for (const auto& [name, value] :
+       {std::pair{"true", start.yaw_true_rad}, std::pair{"estimated", start.yaw_estimated_rad}}) {
+    if (value && !std::isfinite(*value)) {
+      throw InvalidOptions(fmt::format("FlyPlan: {} start yaw {} is not finite", name, *value));
+    }
+  }
+  if (!start_world.allFinite() || !start.p_world_true.allFinite()) {
+    throw InvalidOptions(fmt::format("FlyPlan: start {} (true {}) is not finite",
+                                     Format(start_world), Format(start.p_world_true)));
   }
   if (waypoints_world.empty()) throw InvalidOptions("FlyPlan: no waypoints");
   std::vector<Eigen::Vector3d> pts = {start_world};
@@ -373,8 +406,9 @@ PlanFlightResult FlyPlan(const Eigen::Vector3d& start_world,
   }
 
   // The legs: from the start (or the last capture) to the next capture, then to the path's end.
-  const double start_yaw =
-      options.start_yaw_rad.value_or(angles.empty() ? 0.0 : angles.front().body_yaw_rad);
+  const double start_yaw_true = start.yaw_true_rad.value_or(
+      options.start_yaw_rad.value_or(angles.empty() ? 0.0 : angles.front().body_yaw_rad));
+  const double start_yaw = start.yaw_estimated_rad.value_or(start_yaw_true);
   control::ReferencePathOptions ro;
   ro.speed_mps = options.cruise_speed_mps;
   ro.max_accel_mps2 = options.max_accel_mps2;
@@ -406,7 +440,8 @@ PlanFlightResult FlyPlan(const Eigen::Vector3d& start_world,
   vehicle.name = "mav0";
   vehicle.kind = sim::VehicleKind::kQuadrotor;
   vehicle.quadrotor = params;
-  vehicle.quadrotor_options.T_world_body_initial = SE3d(SO3d::RotZ(start_yaw), start_world);
+  vehicle.quadrotor_options.T_world_body_initial =
+      SE3d(SO3d::RotZ(start_yaw_true), start.p_world_true);
   vehicle.quadrotor_options.start_on_ground = false;
   vehicle.sensors.imu = options.imu;
   vehicle.sensors.imu->seed = seeds.Fork(1).NextU64();
@@ -466,7 +501,7 @@ PlanFlightResult FlyPlan(const Eigen::Vector3d& start_world,
   Timestamp leg_start_ns = start_ns;
   Timestamp arrival_ns = -1;  // the reference of the current leg reached its end
   Timestamp inside_since_ns = -1;
-  Eigen::Vector3d p_previous = start_world;
+  Eigen::Vector3d p_previous = start.p_world_true;
   double sum_sq_tracking = 0.0;
   double sum_sq_cross = 0.0;
   double sum_sq_control = 0.0;

@@ -184,6 +184,23 @@ struct PlanFlightResult {
   double realtime_factor = 0.0;  // simulated s per wall s
 };
 
+// Where a flight starts: the vehicle hovering at rest at its true position and yaw, and what its
+// onboard estimate believes there. A flight that continues an earlier one starts from that
+// flight's last true state and its last estimate (ContinueFrom), so the estimator's drift carries
+// over from leg to leg instead of being reset to the truth; the path starts at the estimate,
+// because that is where the vehicle (and a planner on board) believes it is.
+struct PlanFlightStart {
+  Eigen::Vector3d p_world_true = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_world_estimated = Eigen::Vector3d::Zero();
+  // Body yaw; empty: PlanFlightOptions::start_yaw_rad, else that of the first capture. An empty
+  // estimated yaw is the true one.
+  std::optional<double> yaw_true_rad;
+  std::optional<double> yaw_estimated_rad;
+
+  static PlanFlightStart At(const Eigen::Vector3d& p_world);  // the estimate is the truth
+  static PlanFlightStart ContinueFrom(const PlanFlightResult& previous);  // its last samples
+};
+
 // Flies from start_world (hovering, at rest) along start_world + waypoints_world (a first
 // waypoint equal to the start is skipped, as in NbvPlan::path_world) and captures at each pose of
 // T_world_cams, in order; each must lie on a vertex of the polyline (within 1 mm) at or after the
@@ -191,6 +208,12 @@ struct PlanFlightResult {
 // a capture that is not on a later vertex (naming it). Missed captures are reported in the
 // result, not thrown.
 PlanFlightResult FlyPlan(const Eigen::Vector3d& start_world,
+                         const std::vector<Eigen::Vector3d>& waypoints_world,
+                         const std::vector<SE3d>& T_world_cams, const PlanFlightOptions& options);
+
+// The same from a start whose estimate may differ from the truth: the path starts at
+// start.p_world_estimated, the vehicle at start.p_world_true.
+PlanFlightResult FlyPlan(const PlanFlightStart& start,
                          const std::vector<Eigen::Vector3d>& waypoints_world,
                          const std::vector<SE3d>& T_world_cams, const PlanFlightOptions& options);
 
