@@ -15,3 +15,12 @@ if(TARGET mavis::pipelines AND TARGET mavis::coslam AND TARGET mavis::control)
     LABELS e2e)
   target_compile_definitions(e2e_follow_test PRIVATE MAVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# Camera groups split and merge on rendered images (owner: coslam): two cameras drive apart
+# around the arena and meet again; the split, the merge, the fused duplicates and the ATE with
+# and without the map merge. Skips without OpenGL.
+if(TARGET mavis::coslam AND TARGET mavis::sim)
+  mavis_add_test(e2e_coslam_groups_test
+    SRCS ${CMAKE_CURRENT_LIST_DIR}/coslam_groups_e2e_test.cc
+    DEPS mavis::coslam mavis::sim
+    LABELS e2e)
+endif()

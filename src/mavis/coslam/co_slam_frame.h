@@ -18,6 +18,7 @@
 
 #include "mavis/base/timestamp.h"
 #include "mavis/coslam/camera_grouping.h"
+#include "mavis/coslam/map_merge.h"
 #include "mavis/coslam/map_point_state.h"
 #include "mavis/coslam/target_estimator.h"
 #include "mavis/geometry/se3.h"
@@ -81,9 +82,10 @@ struct DynamicPoint {
 struct CoSlamTimings {
   double front_end_ms = 0.0;  // KLT + descriptors (ProcessImages only)
   double initialise_ms = 0.0;
-  double pose_ms = 0.0;      // tracking, registration, inter-camera pose
-  double classify_ms = 0.0;  // dynamic check + map-point state machine + dynamic triangulation
-  double grouping_ms = 0.0;
+  double pose_ms = 0.0;       // tracking, registration, inter-camera pose
+  double classify_ms = 0.0;   // dynamic check + map-point state machine + dynamic triangulation
+  double grouping_ms = 0.0;   // includes the cross-group matching of the map merge
+  double map_merge_ms = 0.0;  // correction and fusion on a merge event
   double mapping_ms = 0.0;
   double ba_ms = 0.0;
   double target_ms = 0.0;
@@ -106,6 +108,7 @@ struct CoSlamStep {
   std::vector<CameraResult> cameras;
   std::vector<CameraGroup> groups;
   std::vector<GroupEvent> group_events;
+  std::vector<MapMergeReport> map_merges;    // one per pair of groups merged at this step
   std::vector<DynamicPoint> dynamic_points;  // certain dynamic points seen by >= 2 cameras
   TargetEstimate target;
   MapCounts map;

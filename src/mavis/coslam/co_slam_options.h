@@ -68,12 +68,20 @@ struct CoSlamOptions {
   // Camera groups.
   CameraGroupingOptions grouping{};
 
-  // Bundle adjustment, synchronous (in ProcessFrame) every ba_interval frames over the last
-  // ba_window frames of every tracking camera; the oldest frame of the window is held fixed.
+  // Bundle adjustment every ba_interval frames over the last ba_window frames of every tracking
+  // camera; the oldest frame of the window is held fixed.
   int ba_interval = 10;  // 0: off
   int ba_window = 20;
   int ba_max_iterations = 15;
   double ba_huber_px = 2.0;
+  // true: the step that starts a bundle adjustment copies the window and a worker thread solves
+  // it while the next steps run; the correction is applied at the start of the step
+  // ba_apply_after_frames later (that step waits for the solve if it has not finished), to the
+  // poses and points as they are then (see bundle_stage.cc). The result does not depend on the
+  // solver's speed: runs with the same input and seed are identical. false: solved and applied
+  // within the step that starts it.
+  bool ba_in_background = false;
+  int ba_apply_after_frames = 5;  // 1 .. ba_interval
 
   // Inter-camera pose estimation: a camera with fewer static inliers than this is re-estimated
   // jointly with the other cameras of its group over the dynamic points they share.

@@ -10,6 +10,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/coslam/camera_pose_estimator.h"
+#include "mavis/coslam/internal/map_merge.h"
 #include "mavis/coslam/internal/system_state.h"
 
 namespace mavis::coslam {
@@ -112,8 +113,10 @@ std::string_view ToString(CameraState state) {
 
 CoSlamSystem::CoSlamSystem(std::vector<std::shared_ptr<const CameraModel>> cameras,
                            const CoSlamOptions& options,
-                           const ImageFrontEndOptions& front_end_options)
+                           const ImageFrontEndOptions& front_end_options,
+                           const MapMergeOptions& merge_options)
     : state_(std::make_unique<internal::SystemState>(options)),
+      merger_(std::make_unique<internal::MapMerger>(merge_options)),
       front_end_(std::max<int>(1, static_cast<int>(cameras.size())), front_end_options) {
   options.Check();
   if (cameras.size() < 2 || cameras.size() > 4) {
@@ -285,12 +288,19 @@ CoSlamStep CoSlamSystem::ProcessFeatures(Timestamp t_ns, std::span<const CameraF
     internal::ClassifyPoints(&s, &step.map);
     step.timings.classify_ms = MsSince(t0);
 
+    merger_->Observe(s);
     t0 = Clock::now();
-    s.groups = s.grouper.Update(s.frame, Overlap(s));
+    CameraOverlap overlap = Overlap(s);
+    merger_->AddEvidence(s, &overlap);
+    const CameraGroupingResult previous_groups = s.groups;
+    s.groups = s.grouper.Update(s.frame, overlap);
     for (const GroupEvent& e : s.groups.events) {
       if (e.kind == GroupEvent::Kind::kMerge) s.last_merge_frame = s.frame;
     }
     step.timings.grouping_ms = MsSince(t0);
+    t0 = Clock::now();
+    step.map_merges = merger_->OnGroups(&s, previous_groups);
+    step.timings.map_merge_ms = MsSince(t0);
 
     t0 = Clock::now();
     internal::EstimateInterCameraPoses(&s);

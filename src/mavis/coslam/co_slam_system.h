@@ -25,9 +25,11 @@
 //     steps of all cameras and the static points they see (the oldest step held fixed);
 //  7. the target from the certain dynamic points (TargetEstimator).
 //
-// A group merge raises the pose gate and the epipolar threshold for after_merge_frames steps;
-// the map itself needs no merge because all groups share one map frame from the start (the
-// graph-based re-alignment CoSLAM does after drift apart is not implemented).
+// Groups that map apart drift apart and map the same structure twice; ORB matching between the
+// current views of cameras in different groups (map_merge.h) adds the evidence the grouping
+// needs to see them meet, and a merge event merges the maps: one similarity moves the smaller
+// group's poses and points onto the reference group, and the duplicate points are fused. A
+// group merge also raises the pose gate and the epipolar threshold for after_merge_frames steps.
 //
 // Initialisation: the first step at which two cameras' views overlap enough: ORB matches,
 // essential matrix, more matches along its epipolar lines, the essential matrix again, relative
@@ -53,19 +55,22 @@
 #include "mavis/coslam/co_slam_frame.h"
 #include "mavis/coslam/co_slam_options.h"
 #include "mavis/coslam/image_front_end.h"
+#include "mavis/coslam/map_merge.h"
 #include "mavis/geometry/se3.h"
 
 namespace mavis::coslam {
 
 namespace internal {
 struct SystemState;
-}
+class MapMerger;
+}  // namespace internal
 
 class CoSlamSystem {
  public:
   CoSlamSystem(std::vector<std::shared_ptr<const CameraModel>> cameras,
                const CoSlamOptions& options = {},
-               const ImageFrontEndOptions& front_end_options = {});
+               const ImageFrontEndOptions& front_end_options = {},
+               const MapMergeOptions& merge_options = {});
   ~CoSlamSystem();
   CoSlamSystem(const CoSlamSystem&) = delete;
   CoSlamSystem& operator=(const CoSlamSystem&) = delete;
@@ -92,6 +97,7 @@ class CoSlamSystem {
 
  private:
   std::unique_ptr<internal::SystemState> state_;
+  std::unique_ptr<internal::MapMerger> merger_;
   ImageFrontEnd front_end_;
 };
 

@@ -207,6 +207,8 @@ SE3d PredictPose(const CameraSlot& cam) {
 }  // namespace
 
 void EstimatePoses(SystemState* s) {
+  // A background bundle adjustment whose step has come corrects the map and the poses first.
+  ApplyPendingBundleAdjustment(s);
   for (int c = 0; c < s->num_cameras(); ++c) {
     CameraSlot& cam = s->cameras[c];
     cam.static_inliers.clear();

@@ -6,6 +6,10 @@
 
 namespace mavis::coslam::internal {
 
+SystemState::~SystemState() {
+  if (pending_bundle && pending_bundle->result.valid()) pending_bundle->result.wait();
+}
+
 PointId SystemState::AddPoint(const PointEstimate& estimate, MapPointState state) {
   const PointId id = next_point_id++;
   MapPoint p;

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -92,6 +93,20 @@ struct FrameRecord {
   std::vector<std::vector<std::pair<PointId, Eigen::Vector2d>>> observations;  // per camera: xn
 };
 
+// A bundle adjustment solving on a worker thread (ba_in_background): what the window held when
+// it was copied, so that the correction can be applied to the poses and points as they are when
+// it arrives.
+struct PendingBundle {
+  std::int64_t start_frame = 0;  // the step that copied the window
+  std::int64_t apply_frame = 0;  // the step whose start applies the correction
+  std::vector<std::pair<std::int64_t, int>> pose_keys;  // (record frame, camera) per pose
+  std::vector<SE3d> T_world_cam_before;                 // per pose, as copied
+  std::vector<PointId> point_ids;
+  std::vector<Eigen::Vector3d> p_world_before;  // per point, as copied
+  // The solved problem (poses T_cam_world and points in the order above) and its report.
+  std::future<std::pair<BundleReport, BundleProblem>> result;
+};
+
 struct SystemState {
   CoSlamOptions options;
   std::vector<CameraSlot> cameras;
@@ -111,7 +126,16 @@ struct SystemState {
   CameraGroupingResult groups;
   TargetEstimator target;
 
+  // Background bundle adjustment: the solve in flight (or finished and not yet applied), and
+  // the report of the last one applied, which the next RunBundleAdjustment call returns.
+  std::optional<PendingBundle> pending_bundle;
+  std::optional<BundleReport> applied_bundle;
+
   SystemState(const CoSlamOptions& o) : options(o), grouper(o.grouping), target(o.target) {}
+  // Waits for a solve in flight (its thread owns only its copy of the window).
+  ~SystemState();
+  SystemState(const SystemState&) = delete;
+  SystemState& operator=(const SystemState&) = delete;
 
   bool after_merge() const { return frame - last_merge_frame < options.after_merge_frames; }
   int num_cameras() const { return static_cast<int>(cameras.size()); }
@@ -139,12 +163,18 @@ void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation
                    int keep_frames);
 
 // Stages, in the order CoSlamSystem runs them.
-bool TryInitialise(SystemState* s, std::string* reason);          // initialiser.cc
-void EstimatePoses(SystemState* s);                               // pose_stage.cc
-void RecordObservations(SystemState* s);                          // pose_stage.cc
-void EstimateInterCameraPoses(SystemState* s);                    // bundle_stage.cc
-void ClassifyPoints(SystemState* s, MapCounts* counts);           // classify_stage.cc
-void MapNewPoints(SystemState* s, MapCounts* counts);             // mapping_stage.cc
+bool TryInitialise(SystemState* s, std::string* reason);  // initialiser.cc
+void EstimatePoses(SystemState* s);                       // pose_stage.cc
+void RecordObservations(SystemState* s);                  // pose_stage.cc
+void EstimateInterCameraPoses(SystemState* s);            // bundle_stage.cc
+void ClassifyPoints(SystemState* s, MapCounts* counts);   // classify_stage.cc
+void MapNewPoints(SystemState* s, MapCounts* counts);     // mapping_stage.cc
+// Synchronous: solves and applies. ba_in_background: applies a finished solve still pending,
+// copies the window and starts its solve; returns the report of the solve applied since the
+// last call (nullopt: none).
 std::optional<BundleReport> RunBundleAdjustment(SystemState* s);  // bundle_stage.cc
+// ba_in_background: at the start of a step, applies the pending solve when its step has come
+// (waiting for it if needed). Called by EstimatePoses.
+void ApplyPendingBundleAdjustment(SystemState* s);  // bundle_stage.cc
 
 }  // namespace mavis::coslam::internal
