@@ -7,6 +7,6 @@ if(TARGET mavis::pipelines)
 endif()
 
 # Later capabilities list their own cases, one owner a file.
-foreach(_part slam recon mvs drone_flight nbv coslam)
+foreach(_part slam recon mvs drone_flight nbv coslam coslam_dataset)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}.cmake OPTIONAL)
 endforeach()

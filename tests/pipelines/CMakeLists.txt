@@ -21,6 +21,6 @@ if(TARGET mavis::pipelines)
 endif()
 
 # Later capabilities list their own cases, one owner a file.
-foreach(_part slam recon mvs drone_flight active_model follow plan_flight)
+foreach(_part slam recon mvs drone_flight active_model follow plan_flight coslam_dataset)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}.cmake OPTIONAL)
 endforeach()
