@@ -9,7 +9,7 @@ foreach(_src sim_export.cc progress_bar.cc run_folder.cc vo_flight.cc vo_flight_
   endif()
 endforeach()
 # Each later pipeline lists its own sources (slam runs, reconstruction runs), one owner a file.
-foreach(_part slam recon drone_flight active_model follow plan_flight coslam_dataset)
+foreach(_part slam recon drone_flight active_model follow plan_flight coslam_map coslam_dataset)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${_part}_sources.cmake OPTIONAL)
 endforeach()
 set(_pipeline_deps mavis::base mavis::geometry mavis::sensors mavis::io mavis::sim mavis::eval yaml-cpp

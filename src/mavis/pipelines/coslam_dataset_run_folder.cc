@@ -8,6 +8,7 @@
 
 #include "mavis/io/tum_trajectory.h"
 #include "mavis/pipelines/coslam_dataset.h"
+#include "mavis/pipelines/coslam_map_ply.h"
 #include "mavis/pipelines/run_folder.h"
 
 namespace mavis::pipelines {
@@ -16,16 +17,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"') out += '"';
-    out += c == '\n' ? ' ' : c;
-  }
-  return out + "\"";
-}
 
 Json ErrorsJson(const SlamTrajectoryErrors& e) {
   Json j;
@@ -94,34 +85,6 @@ std::string RigCsv(const CoSlamDatasetResult& r) {
       ++i;
     }
   }
-  return out.str();
-}
-
-// ASCII PLY: static points blue, uncertain grey, dynamic red; then every certain dynamic point of
-// the run (red), so that the target's path shows.
-std::string MapPly(const CoSlamDatasetResult& r) {
-  std::ostringstream body;
-  int n = 0;
-  for (const coslam::MapPointSummary& p : r.map) {
-    if (p.state == coslam::MapPointState::kFalse) continue;
-    const char* rgb = "150 150 150";
-    if (p.state == coslam::MapPointState::kStatic) rgb = "70 110 200";
-    if (p.state == coslam::MapPointState::kDynamic) rgb = "230 40 40";
-    body << fmt::format("{:.4f} {:.4f} {:.4f} {}\n", p.p_world.x(), p.p_world.y(), p.p_world.z(),
-                        rgb);
-    ++n;
-  }
-  for (const Eigen::Vector3d& p : r.dynamic_points) {
-    body << fmt::format("{:.4f} {:.4f} {:.4f} 230 40 40\n", p.x(), p.y(), p.z());
-    ++n;
-  }
-  std::ostringstream out;
-  out << "ply\nformat ascii 1.0\n"
-      << "comment map frame; static points blue, uncertain grey, dynamic red\n"
-      << "element vertex " << n
-      << "\nproperty float x\nproperty float y\nproperty float z\n"
-         "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"
-      << body.str();
   return out.str();
 }
 
@@ -276,7 +239,7 @@ void WriteCoSlamDatasetRun(const fs::path& out, const CoSlamDatasetResult& r) {
   WriteTextFile(out / "health.csv", HealthCsv(r));
   WriteTextFile(out / "timing.csv", TimingCsv(r));
   if (!r.metrics.rig_pairs.empty()) WriteTextFile(out / "rig.csv", RigCsv(r));
-  WriteTextFile(out / "map.ply", MapPly(r));
+  WriteTextFile(out / "map.ply", FormatCoSlamMapPly(r.map, r.dynamic_points));
   std::string events;
   for (const std::string& e : r.events) events += e + "\n";
   for (const std::string& n : r.notes) events += "note: " + n + "\n";

@@ -7,6 +7,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/io/tum_trajectory.h"
+#include "mavis/pipelines/coslam_map_ply.h"
 #include "mavis/pipelines/follow.h"
 #include "mavis/pipelines/run_folder.h"
 
@@ -69,33 +70,6 @@ std::string TimingCsv(const FollowResult& r) {
   return out.str();
 }
 
-// ASCII PLY: static map points grey-blue, uncertain grey, the final dynamic points and every
-// certain dynamic point seen during the run red.
-std::string MapPly(const FollowResult& r) {
-  std::ostringstream body;
-  int n = 0;
-  for (const coslam::MapPointSummary& p : r.map) {
-    if (p.state == coslam::MapPointState::kFalse) continue;
-    const char* rgb = "150 150 150";                                    // uncertain
-    if (p.state == coslam::MapPointState::kStatic) rgb = "70 110 200";  // static
-    if (p.state == coslam::MapPointState::kDynamic) rgb = "230 40 40";  // dynamic
-    body << fmt::format("{:.4f} {:.4f} {:.4f} {}\n", p.p_world.x(), p.p_world.y(), p.p_world.z(),
-                        rgb);
-    ++n;
-  }
-  for (const Eigen::Vector3d& p : r.dynamic_points) {
-    body << fmt::format("{:.4f} {:.4f} {:.4f} 230 40 40\n", p.x(), p.y(), p.z());
-    ++n;
-  }
-  std::ostringstream out;
-  out << "ply\nformat ascii 1.0\ncomment static map points blue, dynamic points red\n"
-      << "element vertex " << n
-      << "\nproperty float x\nproperty float y\nproperty float z\n"
-         "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"
-      << body.str();
-  return out.str();
-}
-
 }  // namespace
 
 void WriteFollowRun(const fs::path& out, const FollowResult& result, const FollowMetrics& metrics,
@@ -110,7 +84,7 @@ void WriteFollowRun(const fs::path& out, const FollowResult& result, const Follo
   WriteTextFile(out / "target.csv", TargetCsv(result));
   WriteTextFile(out / "orbit.csv", OrbitCsv(result));
   WriteTextFile(out / "timing.csv", TimingCsv(result));
-  WriteTextFile(out / "map.ply", MapPly(result));
+  WriteTextFile(out / "map.ply", FormatCoSlamMapPly(result.map, result.dynamic_points));
   std::string events;
   for (const std::string& e : result.events) events += e + "\n";
   WriteTextFile(out / "events.txt", events);

@@ -52,6 +52,16 @@ void PrepareRunFolder(const fs::path& out, bool overwrite) {
   if (ec) throw InputError(out, 0, fmt::format("cannot create folder: {}", ec.message()));
 }
 
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"') out += '"';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "\"";
+}
+
 void WriteTextFile(const fs::path& path, const std::string& text) {
   std::ofstream file(path, std::ios::binary | std::ios::trunc);
   if (!file) throw InputError(path, 0, "cannot open for writing");

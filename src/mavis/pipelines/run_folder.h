@@ -30,6 +30,10 @@ void PrepareRunFolder(const std::filesystem::path& out, bool overwrite);
 
 void WriteTextFile(const std::filesystem::path& path, const std::string& text);
 
+// A CSV field: as it is, or quoted (quotes doubled, newlines as spaces) when it holds a comma, a
+// quote or a newline.
+std::string CsvField(const std::string& text);
+
 // The CSV tables of a flight (their header lines name the columns and units).
 std::string FormatFlightCsv(const VoFlightResult& result);
 std::string FormatFramesCsv(const std::vector<NavigatorFrame>& frames, Timestamp start_ns);

@@ -20,16 +20,6 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"') out += '"';
-    out += c == '\n' ? ' ' : c;
-  }
-  return out + "\"";
-}
-
 Rgb8 Colour(double x) {  // x in [0, 1]: blue, cyan, green, yellow, red
   x = std::clamp(x, 0.0, 1.0);
   const auto channel = [x](double centre) {
