@@ -1,5 +1,5 @@
-// The map merge of two camera groups (map_merge.h): the similarity RANSAC, duplicates by
-// proximity, and the merge on a hand-built map where the second group's copy of the shared
+// The map merge of two camera groups (map_merge.h): duplicates by proximity, the cross-group
+// PnP evidence, and the merge on a hand-built map where the second group's copy of the shared
 // structure and its camera have drifted by a known similarity.
 
 #include "mavis/coslam/internal/map_merge.h"
@@ -23,53 +23,6 @@ Sim3d Drift() {
   const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
   return Sim3d(1.06, SO3d(Eigen::Quaterniond(Eigen::AngleAxisd(4.0 * M_PI / 180.0, axis))),
                Eigen::Vector3d(0.35, -0.2, 0.1));
-}
-
-double RotationDeg(const SO3d& a, const SO3d& b) {
-  return (a.inverse() * b).Log().norm() * 180.0 / M_PI;
-}
-
-TEST(EstimateSimilarityRansac, RecoversAKnownSimilarityDespiteOutliers) {
-  Rng rng(7);
-  const Sim3d S_a_b = Drift();
-  std::vector<Eigen::Vector3d> a, b;
-  int outliers = 0;
-  for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d p_b(rng.Uniform(-4, 4), rng.Uniform(-4, 4), rng.Uniform(2, 8));
-    b.push_back(p_b);
-    if (i % 3 == 0) {  // a third are wrong matches
-      a.emplace_back(rng.Uniform(-4, 4), rng.Uniform(-4, 4), rng.Uniform(2, 8));
-      ++outliers;
-    } else {
-      a.push_back(S_a_b * p_b + rng.Gaussian3(0.01));
-    }
-  }
-  MapMergeOptions o;
-  const SimilarityRansacResult r = EstimateSimilarityRansac(a, b, {}, o);
-  ASSERT_TRUE(r.ok) << r.reason;
-  const double t_err = (r.S_a_b.translation() - S_a_b.translation()).norm();
-  const double r_err = RotationDeg(r.S_a_b.rotation(), S_a_b.rotation());
-  std::printf("inliers %zu of %zu, translation error %.4f m, rotation %.4f deg, scale %.5f\n",
-              r.inliers.size(), a.size(), t_err, r_err, r.S_a_b.scale());
-  EXPECT_GE(static_cast<int>(r.inliers.size()), 200 - outliers - 3);
-  EXPECT_LE(static_cast<int>(r.inliers.size()), 200 - outliers + 3);
-  EXPECT_LT(t_err, 0.02);
-  EXPECT_LT(r_err, 0.2);
-  EXPECT_NEAR(r.S_a_b.scale(), S_a_b.scale(), 0.005);
-  EXPECT_LT(r.rms_m, 0.03);
-}
-
-TEST(EstimateSimilarityRansac, ReportsTooFewAgreeingPairs) {
-  Rng rng(8);
-  std::vector<Eigen::Vector3d> a, b;
-  for (int i = 0; i < 40; ++i) {  // unrelated sets
-    a.emplace_back(rng.Uniform(-4, 4), rng.Uniform(-4, 4), rng.Uniform(2, 8));
-    b.emplace_back(rng.Uniform(-4, 4), rng.Uniform(-4, 4), rng.Uniform(2, 8));
-  }
-  const SimilarityRansacResult r = EstimateSimilarityRansac(a, b, {}, MapMergeOptions{});
-  EXPECT_FALSE(r.ok);
-  EXPECT_FALSE(r.reason.empty());
-  EXPECT_FALSE(EstimateSimilarityRansac({}, {}, {}, MapMergeOptions{}).ok);
 }
 
 cv::Mat RandomDescriptor(Rng* rng) {
@@ -238,6 +191,36 @@ TEST(MapMerger, FindsAndFusesDuplicatesAndCorrectsTheDrift) {
   EXPECT_EQ(r.num_moved_points, 180);  // camera 1's 120 copies and its 60 own points
 }
 
+// Two groups that mapped the same wall apart rarely chose the same corners: camera 1's group has
+// mapped only a third of the features it shares with camera 0's map. The PnP of camera 1 against
+// camera 0's map still uses them all; the scale and the fused pairs come from that third.
+TEST(MapMerger, PlacesACameraWhoseGroupMappedOtherCorners) {
+  TwoGroupMap m;
+  int unmapped = 0;
+  for (auto& [track, rec] : m.s.cameras[1].tracks) {
+    if (track <= 120 && track % 3 != 0) {
+      m.s.ErasePoint(rec.point);
+      rec.point = kInvalidPointId;
+      ++unmapped;
+    }
+  }
+  ASSERT_EQ(unmapped, 80);
+  internal::MapMerger merger(MapMergeOptions{});
+  merger.Observe(m.s);
+  const std::vector<MapMergeReport> reports = merger.OnGroups(&m.s, m.previous);
+  ASSERT_EQ(reports.size(), 1u);
+  const MapMergeReport& r = reports[0];
+  ASSERT_TRUE(r.applied_correction) << r.reason;
+  EXPECT_GE(r.num_inliers, 114);  // all 120 shared features, not only the 40 mapped
+  EXPECT_LE(r.num_scale_pairs, 40);
+  EXPECT_GE(r.num_scale_pairs, 36);
+  const testing::PoseError after =
+      testing::Compare(m.s.cameras[1].T_world_cam, m.truth_T_world_cam[1]);
+  EXPECT_LT(after.position_m, 0.03);
+  EXPECT_LT(after.rotation_deg, 0.3);
+  EXPECT_NEAR(r.correction_scale, 1.0 / 1.06, 0.01);
+}
+
 TEST(MapMerger, WithoutMergingKeepsTheMapAndOptionsAreChecked) {
   TwoGroupMap m;
   MapMergeOptions o;
@@ -250,12 +233,13 @@ TEST(MapMerger, WithoutMergingKeepsTheMapAndOptionsAreChecked) {
   // The evidence across groups: camera 0 and camera 1 in the previous groups.
   m.s.groups = m.previous;
   const internal::CrossGroupEvidence e = merger.Match(m.s, 0, 1);
-  ASSERT_TRUE(e.fit.ok) << e.fit.reason;
+  ASSERT_TRUE(e.ok) << e.reason;
+  EXPECT_GE(e.num_inliers, 114);
   EXPECT_GE(e.pairs.size(), 114u);
   EXPECT_GT(e.area_ratio, 0.2);
 
   MapMergeOptions bad;
-  bad.min_inliers = 2;
+  bad.min_inliers = 3;
   EXPECT_THROW(internal::MapMerger{bad}, InvalidOptions);
 }
 

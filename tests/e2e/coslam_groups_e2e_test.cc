@@ -1,9 +1,10 @@
 // Camera groups split and merge on rendered images (issue 9): two cameras on a 1.5 m circle
 // around the centre of the `arena` scene look outwards, side by side at the south wall; then
 // they drive apart around the circle (one west, one east), each mapping the walls it sees alone,
-// and meet again at the north wall, which both have mapped on their own. Asserted: the split and
-// that both keep tracking while they map alone; the merge at the north wall is printed, not
-// asserted (it is not reached, see the test). Skips when no OpenGL context can be created.
+// and meet again at the north-west corner, which both have mapped on their own. Asserted: the
+// split, that both keep tracking while they map alone, the merge when they meet, and that the
+// merged map holds the two cameras where they are relative to each other (against the same run
+// without the map merge). Skips when no OpenGL context can be created.
 
 #include <algorithm>
 #include <cmath>
@@ -69,12 +70,15 @@ struct RunResult {
   std::string skip_reason;
   std::vector<GroupEventAt> events;
   std::vector<coslam::MapMergeReport> merges;
-  std::vector<double> ate_after_merge_m{0.0, 0.0};  // from the first merge (or 15 s) on
+  double merge_t_s = -1.0;                          // the first merge, -1: none
+  std::vector<double> ate_after_merge_m{0.0, 0.0};  // from window_start_s on
+  double relative_error_m = 0.0;  // RMS of the camera 1 - camera 0 position error, same window
   std::vector<int> tracked{0, 0};
   int num_groups_last = 0;
 };
 
-RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
+// window_start_s < 0: the window of the errors starts at the first merge (else at 15 s).
+RunResult RunScenario(bool map_merge, double window_start_s, const std::string& csv_path = "") {
   RunResult out;
   sim::Scene scene = sim::MakeArenaScene({.seed = 1});
   std::string error;
@@ -89,11 +93,18 @@ RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
   for (int c = 0; c < 2; ++c) renderers.emplace_back(renderer.get(), camera);
 
   coslam::MapMergeOptions merge_options;
+  // Without: no cross-group evidence either, so the groups stay apart and map alone (merging
+  // the groups without correcting their maps would make their drifted copies fight in the BA).
   merge_options.merge_maps = map_merge;
+  merge_options.detect_across_groups = map_merge;
   // The default 8 deg of parallax for a camera's own points (it maps alone after the split) let
   // camera 1 run out of map points at 10.8 s on this tight circle; 5 deg keeps both mapping.
   coslam::CoSlamOptions options;
   options.intra_min_angle_deg = 5.0;
+  // CoSLAM's 0.5 of the image for a merge is more than these views can show: a camera's mapped
+  // points cover 0.57-0.62 of its image here, and 20 deg apart the other camera sees 0.39-0.41
+  // of the image of them (measured at 15-19 s).
+  options.grouping.merge_min_area_ratio = 0.3;
   coslam::CoSlamSystem system({camera, camera}, options, {}, merge_options);
   std::vector<std::optional<SE3d>> start = {CameraPose(0, 0.0), CameraPose(1, 0.0)};
   system.SetKnownStartPoses(start);
@@ -106,8 +117,8 @@ RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
   const int frames = static_cast<int>(kDurationS * kRateHz);
   std::vector<double> sq(2, 0.0);
   std::vector<int> n_after(2, 0);
-  double merge_t_s = 15.0;
-  bool merged = false;
+  double sq_relative = 0.0;
+  int n_relative = 0;
   std::vector<coslam::CameraState> last_state(2, coslam::CameraState::kInitialising);
   for (int k = 0; k < frames; ++k) {
     const double t_s = k / kRateHz;
@@ -118,12 +129,19 @@ RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
     const coslam::CoSlamStep step = system.ProcessImages(t_ns, images);
     for (const coslam::GroupEvent& e : step.group_events) {
       out.events.push_back({t_s, e.kind});
-      if (e.kind == coslam::GroupEvent::Kind::kMerge && !merged) {
-        merged = true;
-        merge_t_s = t_s;
-      }
+      if (e.kind == coslam::GroupEvent::Kind::kMerge && out.merge_t_s < 0.0) out.merge_t_s = t_s;
     }
     for (const coslam::MapMergeReport& m : step.map_merges) out.merges.push_back(m);
+    const double window_s =
+        window_start_s >= 0.0 ? window_start_s : (out.merge_t_s >= 0.0 ? out.merge_t_s : 1e9);
+    if (t_s >= window_s && step.cameras[0].pose_valid && step.cameras[1].pose_valid) {
+      const Eigen::Vector3d estimated = step.cameras[1].T_world_cam.translation() -
+                                        step.cameras[0].T_world_cam.translation();
+      const Eigen::Vector3d truth =
+          CameraPose(1, t_s).translation() - CameraPose(0, t_s).translation();
+      sq_relative += (estimated - truth).squaredNorm();
+      ++n_relative;
+    }
     for (int c = 0; c < 2; ++c) {
       const coslam::CameraResult& r = step.cameras[c];
       if (r.state != last_state[c]) {
@@ -140,7 +158,7 @@ RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
       }
       if (!r.pose_valid) continue;
       ++out.tracked[c];
-      if (t_s >= std::max(merge_t_s, 15.0)) {
+      if (t_s >= window_s) {
         sq[c] += (r.T_world_cam.translation() - truth).squaredNorm();
         ++n_after[c];
       }
@@ -150,6 +168,7 @@ RunResult RunScenario(bool map_merge, const std::string& csv_path = "") {
   for (int c = 0; c < 2; ++c) {
     out.ate_after_merge_m[c] = n_after[c] > 0 ? std::sqrt(sq[c] / n_after[c]) : 1e9;
   }
+  out.relative_error_m = n_relative > 0 ? std::sqrt(sq_relative / n_relative) : 1e9;
   return out;
 }
 
@@ -161,19 +180,21 @@ void Print(const char* name, const RunResult& r) {
   for (const coslam::MapMergeReport& m : r.merges) {
     std::printf(
         "%s: map merge at frame %ld: %d candidate pairs, %d inliers, %d fused, correction "
-        "%.3f m / %.2f deg / scale %.4f, inlier RMS %.3f m (%s)\n",
+        "%.3f m / %.2f deg / scale %.4f, PnP RMS %.2f px (%s)\n",
         name, static_cast<long>(m.frame), m.num_candidates, m.num_inliers, m.num_fused,
-        m.correction_translation_m, m.correction_rotation_deg, m.correction_scale, m.inlier_rms_m,
+        m.correction_translation_m, m.correction_rotation_deg, m.correction_scale, m.pnp_rms_px,
         m.applied_correction ? "applied" : m.reason.c_str());
   }
-  std::printf("%s: tracked %d / %d of %d steps, ATE after the merge %.3f / %.3f m\n", name,
-              r.tracked[0], r.tracked[1], static_cast<int>(kDurationS * kRateHz),
-              r.ate_after_merge_m[0], r.ate_after_merge_m[1]);
+  std::printf(
+      "%s: tracked %d / %d of %d steps; from the merge on: ATE %.3f / %.3f m, camera 1 - camera 0 "
+      "position error %.3f m RMS\n",
+      name, r.tracked[0], r.tracked[1], static_cast<int>(kDurationS * kRateHz),
+      r.ate_after_merge_m[0], r.ate_after_merge_m[1], r.relative_error_m);
 }
 
-TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndKeepMappingAlone) {
+TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndMergeWhenTheyMeetAgain) {
   const char* csv_dir = std::getenv("MAVIS_GROUPS_CSV_DIR");  // for the docs figure
-  const RunResult r = RunScenario(true, csv_dir ? std::string(csv_dir) + "/groups.csv" : "");
+  const RunResult r = RunScenario(true, -1.0, csv_dir ? std::string(csv_dir) + "/groups.csv" : "");
   if (!r.rendered) GTEST_SKIP() << r.skip_reason;
   Print("groups", r);
   // Side by side at the south wall they are one group; they split once they look apart (4.5 s
@@ -182,18 +203,27 @@ TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndKeepMappingAlone) {
   EXPECT_EQ(r.events.front().kind, coslam::GroupEvent::Kind::kSplit);
   EXPECT_GT(r.events.front().t_s, 2.0);
   EXPECT_LT(r.events.front().t_s, 8.0);
-  // Each keeps its pose while it maps alone (ATE 0.29 / 0.17 m after 15 s measured: drift of
-  // single-camera maps, which the merge would correct).
   const int steps = static_cast<int>(kDurationS * kRateHz);
+  for (int c = 0; c < 2; ++c) EXPECT_EQ(r.tracked[c], steps) << "camera " << c;
+  // They merge once both see the corner they reach from both sides (17.6 s measured: camera 1
+  // placed by PnP on 23 of camera 0's points, corrected by 0.21 m and 3.5 deg) and stay merged.
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_EQ(r.events[1].kind, coslam::GroupEvent::Kind::kMerge);
+  EXPECT_GT(r.merge_t_s, 14.0);
+  ASSERT_EQ(r.merges.size(), 1u);
+  EXPECT_TRUE(r.merges[0].applied_correction) << r.merges[0].reason;
+  EXPECT_EQ(r.num_groups_last, 1);
+
+  // The same flight without the map merge (the groups stay apart), errors over the same window:
+  // the merge puts the cameras back where they are relative to each other (a shared map), and
+  // each camera's error against the truth is no worse.
+  const RunResult apart = RunScenario(
+      false, r.merge_t_s, csv_dir ? std::string(csv_dir) + "/groups_without_merge.csv" : "");
+  Print("without the map merge", apart);
+  EXPECT_LT(r.relative_error_m, 0.5 * apart.relative_error_m);
   for (int c = 0; c < 2; ++c) {
-    EXPECT_EQ(r.tracked[c], steps) << "camera " << c;
-    EXPECT_LT(r.ate_after_merge_m[c], 0.6) << "camera " << c;
+    EXPECT_LT(r.ate_after_merge_m[c], apart.ate_after_merge_m[c] + 0.05) << "camera " << c;
   }
-  // Not asserted: the merge when they meet again at the north wall. The cross-group ORB matching
-  // finds 2-15 candidate pairs per check there (3 agreeing on one similarity at most), below the
-  // 10 the merge needs; the map merge itself is tested on a synthetic two-group map
-  // (tests/coslam/map_merge_test.cc).
-  std::printf("groups: %zu events, %zu map merges\n", r.events.size(), r.merges.size());
 }
 
 }  // namespace

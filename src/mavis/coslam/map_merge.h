@@ -7,19 +7,28 @@
 // re-find the other group's points (the projection is off by more than the search radius), so
 // the shared-point links of the grouping never form.
 //
-// Detection: every detect_interval steps the current ORB descriptors of the static-mapped
-// features of every two cameras in different groups are matched (mutual best, ratio test); each
-// match pairs the two cameras' map points, and a similarity S_a_b (p_a = S_a_b p_b) fitted to
-// the pairs by RANSAC over Umeyama keeps the pairs of the same 3D structure (inliers). Their
-// count and the convex hull of their pixels become the grouping's shared-point and area evidence
-// for that camera pair, so the merge thresholds of the grouper (10 points, area 0.5) decide.
+// Detection: every detect_interval steps, for every two cameras a and b in different groups,
+// the ORB descriptors of a's static-mapped features (3D points in a's group frame) are matched
+// with those of all of b's current features (mutual best, ratio test), and PnP-RANSAC places
+// camera b in a's group frame from those 2D-3D matches (and the same the other way round; the
+// one with more inliers counts). Matching against all of b's features, not only its mapped ones,
+// matters: two cameras that mapped the same wall apart rarely chose the same corners (on the
+// arena's brick walls 19 % of the corners of one view have a partner within 2 px in the other
+// view 20 deg away), so two sets of mapped features share few points, while one map against a
+// whole frame is a relocalisation, which works. The PnP inliers and the convex hull of their
+// pixels become the grouping's shared-point and area evidence for that camera pair, so the merge
+// thresholds of the grouper (10 points, area 0.5) decide.
+//
+// The correction S_a_b (p_a = S_a_b p_b) puts camera b where PnP found it in a's frame; its
+// scale (single-camera maps drift in scale too) is the median ratio of the depths in camera b of
+// the inliers' points in a's map and of the points b's group mapped for the same features.
 //
 // Merge (on the grouper's merge event): the group with more cameras (ties: the one whose id the
 // merged group keeps) is the reference; the other group's cameras (poses, the poses in track and
 // point histories and in the bundle-adjustment window) and the points only it observed since the
-// last split move by S_ref_other (with its scale: single-camera maps drift in scale too). Then
-// the inlier pairs and the pairs found by 3D proximity + descriptor after the correction are
-// fused: the point with more observations stays, the other's tracks and observations move to it.
+// last split move by S_ref_other, the correction of the best-supported camera pair. Then the
+// inlier features that both groups had mapped and the pairs found by 3D proximity + descriptor
+// after the correction are fused: the point with more observations stays, the other's tracks and observations move to it.
 // The regular bundle adjustment then refines the merged window. CoSLAM instead re-estimates the
 // key-camera poses over a graph; one similarity is the first-order version of that.
 
@@ -42,14 +51,12 @@ struct MapMergeOptions {
   int detect_interval = 5;           // steps between cross-group matchings
   int max_descriptor_distance = 50;  // Hamming bits (of 256)
   double descriptor_ratio = 0.8;
-  // RANSAC over the matched pairs: a pair is an inlier when the corrected point lies within
-  // inlier_threshold_m + inlier_threshold_ratio x its distance to the observing camera (the
-  // triangulation error grows with depth).
-  double inlier_threshold_m = 0.1;
-  double inlier_threshold_ratio = 0.04;
-  int ransac_iterations = 300;
+  // PnP-RANSAC of one camera against the other group's map.
+  double pnp_error_px = 4.0;
+  int pnp_iterations = 500;
   int min_inliers = 10;  // fewer: no evidence, no correction
   bool with_scale = true;
+  int min_scale_pairs = 3;        // fewer inliers mapped by both groups: scale 1
   double max_scale_change = 0.3;  // |log s| above log(1 + this): rejected as implausible
   // Fusion after the correction: a point of the moved group and one of the reference group
   // closer than this (and ratio x depth), with descriptors within max_descriptor_distance.
@@ -65,8 +72,11 @@ struct MapMergeReport {
   std::int64_t frame = 0;
   std::vector<int> reference_cameras;
   std::vector<int> moved_cameras;
-  int num_candidates = 0;  // descriptor matches between the groups' cameras
-  int num_inliers = 0;     // of the similarity
+  int camera_in_reference = -1;  // the camera pair whose PnP gave the correction
+  int camera_in_other = -1;
+  int num_candidates = 0;  // descriptor matches of that pair (2D-3D)
+  int num_inliers = 0;     // of its PnP
+  int num_scale_pairs = 0;  // inliers mapped by both groups (the scale, the fused pairs)
   int num_moved_points = 0;
   int num_fused = 0;            // duplicates removed (inlier pairs + proximity)
   int num_fused_proximity = 0;  // of those, found by proximity after the correction
@@ -76,23 +86,8 @@ struct MapMergeReport {
   double correction_translation_m = 0.0;  // of the moved cameras' centres, mean
   double correction_rotation_deg = 0.0;
   double correction_scale = 1.0;
-  double inlier_rms_m = 0.0;  // of the pairs after the correction
+  double pnp_rms_px = 0.0;    // of the PnP inliers
 };
-
-// Similarity S_a_b with points_a[i] ~ S_a_b * points_b[i], by RANSAC over minimal samples of 3
-// pairs (Umeyama) and a refit on the inliers. thresholds_m: one inlier distance per pair (empty:
-// options.inlier_threshold_m for all).
-struct SimilarityRansacResult {
-  bool ok = false;
-  std::string reason;
-  Sim3d S_a_b;
-  std::vector<int> inliers;  // ascending pair indices
-  double rms_m = 0.0;        // of the inliers
-};
-SimilarityRansacResult EstimateSimilarityRansac(std::span<const Eigen::Vector3d> points_a,
-                                                std::span<const Eigen::Vector3d> points_b,
-                                                std::span<const double> thresholds_m,
-                                                const MapMergeOptions& options);
 
 // Duplicates by proximity: pairs (i of a, j of b) with |a_i - b_j| < radius_m[j] and descriptor
 // distance <= max_descriptor_distance (one CV_8U row per point), each point in at most one pair,

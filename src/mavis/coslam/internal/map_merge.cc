@@ -5,16 +5,15 @@
 #include <deque>
 #include <iterator>
 #include <limits>
-#include <numeric>
 #include <set>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
 #include "mavis/base/errors.h"
-#include "mavis/base/rng.h"
+#include "mavis/coslam/camera_pose_estimator.h"
 #include "mavis/features/matcher.h"
-#include "mavis/geometry/umeyama.h"
+#include "mavis/geometry/pnp.h"
 
 namespace mavis::coslam {
 
@@ -23,116 +22,13 @@ void MapMergeOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(max_descriptor_distance, 0);
   MAVIS_CHECK_OPTION_LE(max_descriptor_distance, 256);
   MAVIS_CHECK_OPTION_GT(descriptor_ratio, 0.0);
-  MAVIS_CHECK_OPTION_GT(inlier_threshold_m, 0.0);
-  MAVIS_CHECK_OPTION_GE(inlier_threshold_ratio, 0.0);
-  MAVIS_CHECK_OPTION_GE(ransac_iterations, 1);
-  MAVIS_CHECK_OPTION_GE(min_inliers, 3);
+  MAVIS_CHECK_OPTION_GT(pnp_error_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(pnp_iterations, 1);
+  MAVIS_CHECK_OPTION_GE(min_inliers, 4);
+  MAVIS_CHECK_OPTION_GE(min_scale_pairs, 1);
   MAVIS_CHECK_OPTION_GE(max_scale_change, 0.0);
   MAVIS_CHECK_OPTION_GE(fuse_radius_m, 0.0);
   MAVIS_CHECK_OPTION_GE(fuse_radius_ratio, 0.0);
-}
-
-namespace {
-
-int CountInliers(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b,
-                 std::span<const double> thresholds, const Sim3d& S, std::vector<int>* inliers,
-                 double* sq_sum) {
-  int count = 0;
-  double sq = 0.0;
-  if (inliers != nullptr) inliers->clear();
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d2 = (a[i] - S * b[i]).squaredNorm();
-    if (d2 < thresholds[i] * thresholds[i]) {
-      ++count;
-      sq += d2;
-      if (inliers != nullptr) inliers->push_back(static_cast<int>(i));
-    }
-  }
-  if (sq_sum != nullptr) *sq_sum = sq;
-  return count;
-}
-
-bool PlausibleScale(const Sim3d& S, const MapMergeOptions& o) {
-  return std::abs(std::log(S.scale())) <= std::log1p(o.max_scale_change);
-}
-
-double AngleDeg(const SO3d& R) { return R.Log().norm() * 180.0 / M_PI; }
-
-}  // namespace
-
-SimilarityRansacResult EstimateSimilarityRansac(std::span<const Eigen::Vector3d> points_a,
-                                                std::span<const Eigen::Vector3d> points_b,
-                                                std::span<const double> thresholds_m,
-                                                const MapMergeOptions& o) {
-  SimilarityRansacResult result;
-  MAVIS_CHECK(points_a.size() == points_b.size(), "similarity RANSAC: {} vs {} points",
-              points_a.size(), points_b.size());
-  std::vector<double> thresholds(thresholds_m.begin(), thresholds_m.end());
-  if (thresholds.empty()) thresholds.assign(points_a.size(), o.inlier_threshold_m);
-  MAVIS_CHECK(thresholds.size() == points_a.size(), "similarity RANSAC: {} thresholds",
-              thresholds.size());
-  const int n = static_cast<int>(points_a.size());
-  if (n < std::max(3, o.min_inliers)) {
-    result.reason = fmt::format("{} pairs, need {}", n, std::max(3, o.min_inliers));
-    return result;
-  }
-  Rng rng(o.seed);
-  int best_count = 0;
-  Sim3d best;
-  for (int it = 0; it < o.ransac_iterations; ++it) {
-    int idx[3];
-    idx[0] = static_cast<int>(rng.UniformInt(0, n - 1));
-    do idx[1] = static_cast<int>(rng.UniformInt(0, n - 1));
-    while (idx[1] == idx[0]);
-    do idx[2] = static_cast<int>(rng.UniformInt(0, n - 1));
-    while (idx[2] == idx[0] || idx[2] == idx[1]);
-    std::vector<Eigen::Vector3d> sa, sb;
-    for (int k : idx) {
-      sa.push_back(points_a[k]);
-      sb.push_back(points_b[k]);
-    }
-    const UmeyamaResult fit = AlignUmeyama(sb, sa, o.with_scale);
-    if (!fit.ok || !PlausibleScale(fit.S_target_source, o)) continue;
-    const int count =
-        CountInliers(points_a, points_b, thresholds, fit.S_target_source, nullptr, nullptr);
-    if (count > best_count) {
-      best_count = count;
-      best = fit.S_target_source;
-    }
-  }
-  if (best_count < std::max(3, o.min_inliers)) {
-    result.reason = fmt::format("{} of {} pairs agree on one similarity, need {}", best_count, n,
-                                std::max(3, o.min_inliers));
-    return result;
-  }
-  // Refit on the inliers, twice (the inlier set grows as the fit improves).
-  std::vector<int> inliers;
-  CountInliers(points_a, points_b, thresholds, best, &inliers, nullptr);
-  for (int round = 0; round < 2; ++round) {
-    std::vector<Eigen::Vector3d> sa, sb;
-    for (int k : inliers) {
-      sa.push_back(points_a[k]);
-      sb.push_back(points_b[k]);
-    }
-    const UmeyamaResult fit = AlignUmeyama(sb, sa, o.with_scale);
-    if (!fit.ok || !PlausibleScale(fit.S_target_source, o)) break;
-    std::vector<int> refit_inliers;
-    CountInliers(points_a, points_b, thresholds, fit.S_target_source, &refit_inliers, nullptr);
-    if (refit_inliers.size() < inliers.size()) break;
-    best = fit.S_target_source;
-    inliers = std::move(refit_inliers);
-  }
-  double sq = 0.0;
-  CountInliers(points_a, points_b, thresholds, best, &inliers, &sq);
-  if (static_cast<int>(inliers.size()) < std::max(3, o.min_inliers)) {
-    result.reason = "the refit lost the inliers";
-    return result;
-  }
-  result.ok = true;
-  result.S_a_b = best;
-  result.inliers = std::move(inliers);
-  result.rms_m = std::sqrt(sq / static_cast<double>(result.inliers.size()));
-  return result;
 }
 
 std::vector<std::pair<int, int>> FindDuplicatesByProximity(
@@ -222,39 +118,14 @@ double HullRatio(const std::vector<Eigen::Vector2d>& uv, const CameraModel& mode
                     0.0, 1.0);
 }
 
-// Candidate pairs of two cameras (a's point, b's point) with their positions and thresholds.
-struct Candidates {
-  std::vector<std::pair<PointId, PointId>> pairs;
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> uv;
-  std::vector<Eigen::Vector3d> p_a, p_b;
-  std::vector<double> thresholds;
-};
-
-Candidates MatchCandidates(const SystemState& s, int camera_a, int camera_b,
-                           const MapMergeOptions& o) {
-  Candidates out;
-  const MappedFeatures fa = Collect(s, camera_a), fb = Collect(s, camera_b);
-  if (fa.points.empty() || fb.points.empty()) return out;
-  features::MatchOptions mo;
-  mo.max_ratio = o.descriptor_ratio;
-  mo.mutual = true;
-  mo.max_distance = o.max_descriptor_distance;
-  const Eigen::Vector3d centre_a = s.cameras[camera_a].T_world_cam.translation();
-  for (const features::Match& m : features::MatchBinary(fa.descriptors, fb.descriptors, mo)) {
-    const PointId ia = fa.points[m.query], ib = fb.points[m.train];
-    if (ia == ib) continue;  // already shared: the grouping counts it
-    const Eigen::Vector3d& pa = s.points.at(ia).estimate.p_world;
-    out.pairs.emplace_back(ia, ib);
-    out.uv.emplace_back(fa.uv[m.query], fb.uv[m.train]);
-    out.p_a.push_back(pa);
-    out.p_b.push_back(s.points.at(ib).estimate.p_world);
-    out.thresholds.push_back(o.inlier_threshold_m +
-                             o.inlier_threshold_ratio * (pa - centre_a).norm());
-  }
-  return out;
+bool InImage(const CameraModel& model, const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv) {
+  return model.Project(p_cam, uv) && uv->x() >= 0.0 && uv->y() >= 0.0 &&
+         uv->x() < model.width() && uv->y() < model.height();
 }
 
 void MovePose(const Sim3d& S, SE3d* T) { *T = S.TransformPose(*T); }
+
+double AngleDeg(const SO3d& R) { return R.Log().norm() * 180.0 / M_PI; }
 
 }  // namespace
 
@@ -275,19 +146,108 @@ void MapMerger::Observe(const SystemState& s) {
 
 CrossGroupEvidence MapMerger::Match(const SystemState& s, int camera_a, int camera_b) const {
   CrossGroupEvidence e;
-  const Candidates c = MatchCandidates(s, camera_a, camera_b, options_);
-  e.num_candidates = static_cast<int>(c.pairs.size());
-  e.fit = EstimateSimilarityRansac(c.p_a, c.p_b, c.thresholds, options_);
-  if (!e.fit.ok) return e;
-  std::vector<Eigen::Vector2d> uv_a, uv_b;
-  for (int k : e.fit.inliers) {
-    e.pairs.push_back(c.pairs[k]);
-    uv_a.push_back(c.uv[k].first);
-    uv_b.push_back(c.uv[k].second);
+  const MappedFeatures fa = Collect(s, camera_a);
+  const CameraSlot& cb = s.cameras[camera_b];
+  if (fa.points.empty() || !cb.has_data || !cb.pose_valid || cb.features.descriptors.empty()) {
+    e.reason = "no mapped features on one side or no descriptors on the other";
+    return e;
   }
-  e.area_ratio = std::min(HullRatio(uv_a, *s.cameras[camera_a].model),
-                          HullRatio(uv_b, *s.cameras[camera_b].model));
+  // b's static point per feature (the scale and the pairs to fuse), and its usable rows.
+  const int nb = cb.features.size();
+  std::vector<PointId> point_of_b(nb, kInvalidPointId);
+  for (const auto& [track_id, r] : cb.tracks) {
+    if (r.feature_index < 0 || r.point == kInvalidPointId) continue;
+    auto it = s.points.find(r.point);
+    if (it != s.points.end() && it->second.machine.state() == MapPointState::kStatic)
+      point_of_b[r.feature_index] = r.point;
+  }
+  std::vector<std::uint8_t> valid_b(nb);
+  for (int j = 0; j < nb; ++j) valid_b[j] = cb.features.has_descriptor(j) ? 1 : 0;
+
+  features::MatchOptions mo;
+  mo.max_ratio = options_.descriptor_ratio;
+  mo.mutual = true;
+  mo.max_distance = options_.max_descriptor_distance;
+  std::vector<Eigen::Vector2d> xn;
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<std::pair<int, int>> rows;  // (row of fa, feature of b)
+  for (const features::Match& m :
+       features::MatchBinary(fa.descriptors, cb.features.descriptors, mo, {}, valid_b)) {
+    if (point_of_b[m.train] == fa.points[m.query]) continue;  // shared: the grouping counts it
+    Eigen::Vector3d x;
+    if (!cb.model->Unproject(cb.features.uv_px[m.train], &x)) continue;
+    xn.push_back(x.head<2>() / x.z());
+    pts.push_back(s.points.at(fa.points[m.query]).estimate.p_world);
+    rows.emplace_back(m.query, m.train);
+  }
+  e.num_candidates = static_cast<int>(rows.size());
+  if (e.num_candidates < options_.min_inliers) {
+    e.reason = fmt::format("{} descriptor matches, need {}", e.num_candidates, options_.min_inliers);
+    return e;
+  }
+  PnpOptions pnp;
+  pnp.focal_px = MeanFocalPx(*cb.model);
+  pnp.max_error_px = options_.pnp_error_px;
+  pnp.min_inliers = options_.min_inliers;
+  pnp.ransac.max_iterations = options_.pnp_iterations;
+  pnp.ransac.seed = options_.seed;
+  const PnpResult p = EstimatePnp(xn, pts, pnp);
+  if (!p.success) {
+    e.reason = fmt::format("PnP on {} matches: {}", e.num_candidates, p.message);
+    return e;
+  }
+  const SE3d T_camb_bworld = cb.T_world_cam.inverse();
+  std::vector<double> ratios;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (!p.inlier_mask[k]) continue;
+    const auto [row, feature] = rows[k];
+    const PointId pb = point_of_b[feature];
+    if (pb == kInvalidPointId) continue;
+    e.pairs.emplace_back(fa.points[row], pb);
+    const double z_a = (p.T_cam_world * pts[k]).z();
+    const double z_b = (T_camb_bworld * s.points.at(pb).estimate.p_world).z();
+    if (z_a > 0.0 && z_b > 0.0) ratios.push_back(z_a / z_b);
+  }
+  double scale = 1.0;
+  if (options_.with_scale && static_cast<int>(ratios.size()) >= options_.min_scale_pairs) {
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    scale = ratios[ratios.size() / 2];
+  }
+  if (std::abs(std::log(scale)) > std::log1p(options_.max_scale_change)) {
+    e.reason = fmt::format("implausible scale {:.3f} between the groups", scale);
+    return e;
+  }
+  // Camera b stays where PnP put it; its group's map scales about it.
+  e.S_a_b = Sim3d(p.T_cam_world.inverse()) * Sim3d(scale, SO3d(), Eigen::Vector3d::Zero()) *
+            Sim3d(T_camb_bworld);
+  e.ok = true;
+  e.num_inliers = p.num_inliers;
+  e.rms_px = p.rms_error_px;
+  // The view overlap as the grouping will see it once the maps are one: a's mapped features
+  // whose points camera b (where PnP put it) sees, as a hull in both images. Only a's map counts:
+  // b's group has often not mapped the overlap yet (it enters b's view last), and the hull of the
+  // inliers alone would be far smaller (descriptors match on a fraction of a view).
+  std::vector<Eigen::Vector2d> seen_in_a, seen_in_b;
+  for (std::size_t row = 0; row < fa.points.size(); ++row) {
+    Eigen::Vector2d uv;
+    if (InImage(*cb.model, p.T_cam_world * s.points.at(fa.points[row]).estimate.p_world, &uv)) {
+      seen_in_a.push_back(fa.uv[row]);
+      seen_in_b.push_back(uv);
+    }
+  }
+  e.area_ratio = std::min(HullRatio(seen_in_a, *s.cameras[camera_a].model),
+                          HullRatio(seen_in_b, *cb.model));
   return e;
+}
+
+CrossGroupEvidence MapMerger::MatchBothWays(const SystemState& s, int camera_a,
+                                            int camera_b) const {
+  CrossGroupEvidence ab = Match(s, camera_a, camera_b);
+  CrossGroupEvidence ba = Match(s, camera_b, camera_a);
+  if (!ba.ok || (ab.ok && ab.num_inliers >= ba.num_inliers)) return ab;
+  ba.S_a_b = ba.S_a_b.inverse();
+  for (auto& [x, y] : ba.pairs) std::swap(x, y);
+  return ba;
 }
 
 void MapMerger::AddEvidence(const SystemState& s, CameraOverlap* overlap) {
@@ -300,15 +260,15 @@ void MapMerger::AddEvidence(const SystemState& s, CameraOverlap* overlap) {
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
         if (group[a] == group[b]) continue;
-        CrossGroupEvidence e = Match(s, a, b);
-        if (e.fit.ok) evidence_[{a, b}] = std::move(e);
+        CrossGroupEvidence e = MatchBothWays(s, a, b);
+        if (e.ok) evidence_[{a, b}] = std::move(e);
       }
     }
   }
   for (const auto& [ab, e] : evidence_) {
     const auto [a, b] = ab;
     if (group[a] == group[b]) continue;
-    const int shared = std::max(overlap->shared_points(a, b), static_cast<int>(e.pairs.size()));
+    const int shared = std::max(overlap->shared_points(a, b), e.num_inliers);
     overlap->shared_points(a, b) = overlap->shared_points(b, a) = shared;
     const double area = std::max(overlap->area_ratio(a, b), e.area_ratio);
     overlap->area_ratio(a, b) = overlap->area_ratio(b, a) = area;
@@ -356,32 +316,29 @@ MapMergeReport MapMerger::Merge(SystemState* s, const std::vector<int>& referenc
   report.reference_cameras = reference;
   report.moved_cameras = other;
 
-  // All candidate pairs between the two groups' cameras, one similarity over all of them.
-  Candidates all;
-  std::set<std::pair<PointId, PointId>> seen;
+  // The best-supported camera pair between the groups gives the correction.
+  CrossGroupEvidence best;
   for (int a : reference) {
     for (int b : other) {
-      Candidates c = MatchCandidates(*s, a, b, options_);
-      for (std::size_t k = 0; k < c.pairs.size(); ++k) {
-        if (!seen.insert(c.pairs[k]).second) continue;
-        all.pairs.push_back(c.pairs[k]);
-        all.p_a.push_back(c.p_a[k]);
-        all.p_b.push_back(c.p_b[k]);
-        all.thresholds.push_back(c.thresholds[k]);
+      CrossGroupEvidence e = MatchBothWays(*s, a, b);
+      if (!e.ok && best.reason.empty()) best.reason = e.reason;
+      if (e.ok && (!best.ok || e.num_inliers > best.num_inliers)) {
+        best = std::move(e);
+        report.camera_in_reference = a;
+        report.camera_in_other = b;
       }
     }
   }
-  report.num_candidates = static_cast<int>(all.pairs.size());
-  const SimilarityRansacResult fit =
-      EstimateSimilarityRansac(all.p_a, all.p_b, all.thresholds, options_);
+  report.num_candidates = best.num_candidates;
   const std::uint32_t other_mask = CameraMask(other);
   std::vector<PointId> moved;
-  if (fit.ok) {
-    const Sim3d& S = fit.S_a_b;
+  if (best.ok) {
+    const Sim3d& S = best.S_a_b;
     report.applied_correction = true;
     report.S_ref_other = S;
-    report.num_inliers = static_cast<int>(fit.inliers.size());
-    report.inlier_rms_m = fit.rms_m;
+    report.num_inliers = best.num_inliers;
+    report.num_scale_pairs = static_cast<int>(best.pairs.size());
+    report.pnp_rms_px = best.rms_px;
     report.correction_scale = S.scale();
     report.correction_rotation_deg = AngleDeg(S.rotation());
     const Eigen::Matrix3d sR = S.scale() * S.rotation().matrix();
@@ -418,10 +375,10 @@ MapMergeReport MapMerger::Merge(SystemState* s, const std::vector<int>& referenc
       for (int c : other) MovePose(S, &rec.T_world_cam[c]);
     }
   } else {
-    report.reason = fit.reason;
+    report.reason = best.reason;
   }
 
-  // Fusion: the similarity's inlier pairs, then the closest pairs left after the correction.
+  // Fusion: the inlier features both groups had mapped, then the closest pairs left after the correction.
   std::set<PointId> gone;
   const auto fuse = [&](PointId ref_point, PointId other_point) {
     if (gone.contains(ref_point) || gone.contains(other_point)) return false;
@@ -448,9 +405,8 @@ MapMergeReport MapMerger::Merge(SystemState* s, const std::vector<int>& referenc
     gone.insert(drop);
     return true;
   };
-  if (fit.ok) {
-    for (int k : fit.inliers) report.num_fused += fuse(all.pairs[k].first, all.pairs[k].second);
-  }
+  for (const auto& [ref_point, other_point] : best.pairs)
+    report.num_fused += fuse(ref_point, other_point);
   {
     std::set<PointId> moved_set(moved.begin(), moved.end());
     std::vector<PointId> ids_a, ids_b;
@@ -461,7 +417,7 @@ MapMergeReport MapMerger::Merge(SystemState* s, const std::vector<int>& referenc
       if (p.machine.state() != MapPointState::kStatic || p.descriptor.empty()) continue;
       auto it = observers_.find(id);
       const std::uint32_t mask = it == observers_.end() ? 0u : it->second;
-      if (moved_set.contains(id) || (!fit.ok && mask != 0 && (mask & ~other_mask) == 0)) {
+      if (moved_set.contains(id) || (!best.ok && mask != 0 && (mask & ~other_mask) == 0)) {
         double depth = std::numeric_limits<double>::infinity();
         for (int c : other) {
           depth = std::min(depth,

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -16,11 +17,16 @@
 
 namespace mavis::coslam::internal {
 
-// The descriptor evidence between two cameras of different groups at one step.
+// The evidence between two cameras of different groups at one step: camera b placed in camera
+// a's group frame by PnP on a's mapped features.
 struct CrossGroupEvidence {
-  int num_candidates = 0;
-  SimilarityRansacResult fit;                      // S_a_b, camera a's points from camera b's
-  std::vector<std::pair<PointId, PointId>> pairs;  // inlier (point of a, point of b)
+  int num_candidates = 0;  // descriptor matches (a's map point, b's feature)
+  bool ok = false;
+  std::string reason;  // when not ok
+  Sim3d S_a_b;         // a's group frame from b's
+  int num_inliers = 0;
+  double rms_px = 0.0;  // of the inliers
+  std::vector<std::pair<PointId, PointId>> pairs;  // inliers that b's group mapped too (a, b)
   double area_ratio = 0.0;                         // hull of the inlier pixels, smaller side
 };
 
@@ -40,8 +46,10 @@ class MapMerger {
   // After the grouping: a split restarts the per-point observer sets, a merge merges the maps.
   std::vector<MapMergeReport> OnGroups(SystemState* s, const CameraGroupingResult& previous);
 
-  // Matches two cameras' current static-mapped features (exposed for tests).
+  // Camera b against camera a's current static-mapped features (exposed for tests).
   CrossGroupEvidence Match(const SystemState& s, int camera_a, int camera_b) const;
+  // Both ways (b in a's frame, a in b's); the one with more inliers, as S_a_b and (a, b) pairs.
+  CrossGroupEvidence MatchBothWays(const SystemState& s, int camera_a, int camera_b) const;
 
  private:
   MapMergeReport Merge(SystemState* s, const std::vector<int>& reference,
