@@ -41,6 +41,7 @@ struct CoslamArgs {
   double start_s = 0.0;
   double duration_s = 0.0;
   std::uint64_t seed = 1;
+  bool trust_start_poses = false;
   bool overwrite = false;
   bool no_eval = false;
   bool no_figure = false;
@@ -81,6 +82,7 @@ void RunCoslam(const CoslamArgs& args) {
   options.start_offset_s = args.start_s;
   options.duration_s = args.duration_s;
   options.coslam.seed = args.seed;
+  options.coslam.init_trust_known_relative_pose = args.trust_start_poses;
   options.Check();
   if (!args.out.empty()) pipelines::PrepareRunFolder(args.out, args.overwrite);
 
@@ -119,6 +121,9 @@ void RegisterCoslamCommand(CLI::App& app) {
                   "at their calibrated mounts: a metric map); none: map up to scale")
       ->check(CLI::IsMember({"groundtruth", "none"}))
       ->capture_default_str();
+  cmd->add_flag("--trust-start-poses", args->trust_start_poses,
+                "initialise at the start poses' relative pose as it is (no essential matrix); "
+                "for exact start poses, not for a calibration the images disagree with");
   cmd->add_option("--sync-tolerance-ms", args->sync_tolerance_ms,
                   "frames of different cameras farther apart are not one step")
       ->check(CLI::NonNegativeNumber)

@@ -45,30 +45,38 @@ std::unique_ptr<CoSlamSystem> MakeSystem(const SyntheticScene& scene, int num_ca
   return system;
 }
 
+// Both ways of using the known start poses: the relative pose of the images aligned to them
+// (default), and the known relative pose as it is.
 TEST(CoSlamSystem, InitialisesMetricMapFromTwoOverlappingViews) {
-  SyntheticScene scene(SceneOptions{});
-  auto system = MakeSystem(scene, 2, /*known_start=*/true);
-  const CoSlamStep step = system->ProcessFeatures(scene.time(0), AllFeatures(&scene, 2, 0));
-  ASSERT_TRUE(step.initialised) << step.reason;
-  for (int c = 0; c < 2; ++c) {
-    EXPECT_EQ(step.cameras[c].state, CameraState::kTracking);
-    const PoseError e = Compare(step.cameras[c].T_world_cam, scene.T_world_cam(c, 0));
-    std::printf("init camera %d: position error %.4f m, rotation error %.4f deg\n", c, e.position_m,
-                e.rotation_deg);
-    EXPECT_LT(e.position_m, 0.02);
-    EXPECT_LT(e.rotation_deg, 0.2);
+  for (const bool trust : {false, true}) {
+    SCOPED_TRACE(trust ? "known relative pose" : "essential matrix + alignment");
+    SyntheticScene scene(SceneOptions{});
+    CoSlamOptions options;
+    options.init_trust_known_relative_pose = trust;
+    auto system = MakeSystem(scene, 2, /*known_start=*/true, options);
+    const CoSlamStep step = system->ProcessFeatures(scene.time(0), AllFeatures(&scene, 2, 0));
+    ASSERT_TRUE(step.initialised) << step.reason;
+    for (int c = 0; c < 2; ++c) {
+      EXPECT_EQ(step.cameras[c].state, CameraState::kTracking);
+      const PoseError e = Compare(step.cameras[c].T_world_cam, scene.T_world_cam(c, 0));
+      std::printf("init (%s) camera %d: position error %.4f m, rotation error %.4f deg\n",
+                  trust ? "known relative pose" : "essential", c, e.position_m, e.rotation_deg);
+      EXPECT_LT(e.position_m, 0.02);
+      EXPECT_LT(e.rotation_deg, 0.2);
+    }
+    // Map points against the scene (track id = point index + 1).
+    std::vector<double> errors;
+    for (const MapPointSummary& p : system->MapPoints()) {
+      ASSERT_FALSE(p.tracks_now.empty());
+      const int index = static_cast<int>(p.tracks_now.front().second) - 1;
+      errors.push_back((p.p_world - scene.Point(index, 0)).norm());
+    }
+    ASSERT_GT(errors.size(), 100u);
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    std::printf("init: %zu points, median error %.4f m\n", errors.size(),
+                errors[errors.size() / 2]);
+    EXPECT_LT(errors[errors.size() / 2], 0.03);
   }
-  // Map points against the scene (track id = point index + 1).
-  std::vector<double> errors;
-  for (const MapPointSummary& p : system->MapPoints()) {
-    ASSERT_FALSE(p.tracks_now.empty());
-    const int index = static_cast<int>(p.tracks_now.front().second) - 1;
-    errors.push_back((p.p_world - scene.Point(index, 0)).norm());
-  }
-  ASSERT_GT(errors.size(), 100u);
-  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-  std::printf("init: %zu points, median error %.4f m\n", errors.size(), errors[errors.size() / 2]);
-  EXPECT_LT(errors[errors.size() / 2], 0.03);
 }
 
 TEST(CoSlamSystem, InitialisesUpToScaleWithoutStartPoses) {

@@ -20,6 +20,13 @@ struct CoSlamOptions {
   double init_max_epipolar_px = 2.0;  // essential-matrix RANSAC (Sampson distance)
   double init_min_angle_deg = 1.0;    // triangulation angle of an initial point
   std::uint64_t seed = 1;             // every RANSAC draws from this
+  // With known start poses of both cameras: false: the relative pose comes from the images
+  // (essential matrix) and the known poses give the frame and the scale (scale + Kabsch);
+  // true: the known relative pose is used as it is, no essential matrix (features matched along
+  // its epipolar lines). true removes the essential matrix's error (0.65-1 deg on the simulated
+  // arena pair) but keeps any error of the known poses: on EuRoC's calibrated stereo pair the
+  // bundle adjustment then pulls the cameras 7 % apart (docs/coslam.md), so false is the default.
+  bool init_trust_known_relative_pose = false;
 
   // Per-camera tracking.
   double pose_pixel_variance = 10.0;     // CoSLAM PIXEL_ERR_VAR, px^2

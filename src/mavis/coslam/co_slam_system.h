@@ -36,8 +36,9 @@
 // pose, triangulation; all initial points start static (nothing tells them apart yet). The map
 // frame is then camera a's frame with unit baseline, or - when both cameras have known poses at
 // that step (SetKnownStartPoses, or known_T_world_cam) - the metric world frame by scale +
-// Kabsch (metric_alignment.h). T_world_cam maps camera coordinates to that
-// frame. Time: int64 ns, strictly increasing.
+// Kabsch (metric_alignment.h), or with init_trust_known_relative_pose the known relative pose
+// as it is (matched along its epipolar lines, no essential matrix). T_world_cam maps camera
+// coordinates to that frame. Time: int64 ns, strictly increasing.
 //
 // Bad input (wrong camera count, image size or type, time not increasing, inconsistent feature
 // sets) throws InputError; a camera that cannot be tracked is a state (kLost with a reason).

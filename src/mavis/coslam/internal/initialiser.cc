@@ -1,6 +1,7 @@
 // Initialisation from the cameras' overlapping first views (CoSLAM's InitMap): the camera pair
 // with the most ORB matches, the essential matrix between them, the relative pose and the
-// triangulated points; then, with known start poses, the metric world frame by scale + Kabsch.
+// triangulated points; then, with known start poses, the metric world frame by scale + Kabsch,
+// or (init_trust_known_relative_pose) the known relative pose directly.
 
 #include <algorithm>
 #include <vector>
@@ -8,8 +9,8 @@
 #include <fmt/format.h>
 
 #include "mavis/coslam/epipolar_matcher.h"
-#include "mavis/coslam/internal/system_state.h"
 #include "mavis/coslam/metric_alignment.h"
+#include "mavis/coslam/internal/system_state.h"
 #include "mavis/features/matcher.h"
 #include "mavis/geometry/essential.h"
 #include "mavis/geometry/triangulation.h"
@@ -59,41 +60,12 @@ bool TryInitialise(SystemState* s, std::string* reason) {
   }
   CameraSlot& ca = s->cameras[best.a];
   CameraSlot& cb = s->cameras[best.b];
-  EssentialOptions eo;
-  eo.max_error_px = o.init_max_epipolar_px;
-  eo.focal_px = 0.5 * (ca.focal_px + cb.focal_px);
-  eo.ransac.seed = o.seed;
-  const auto solve = [&](const std::vector<std::pair<int, int>>& pairs,
-                         std::vector<Eigen::Vector2d>* x1, std::vector<Eigen::Vector2d>* x2,
-                         EssentialResult* E, RelativePose* rel) {
-    x1->clear();
-    x2->clear();
-    for (const auto& [i, j] : pairs) {
-      x1->push_back(ca.xn[i]);
-      x2->push_back(cb.xn[j]);
-    }
-    *E = EstimateEssential(*x1, *x2, eo);
-    if (!E->success) return false;
-    *rel = RecoverRelativePose(E->model, *x1, *x2, E->inlier_mask);
-    return rel->success;
-  };
-  // Seeds from unconstrained descriptor matching, then every feature searched along the
-  // epipolar lines of the seeds' relative pose: wide baselines leave few unconstrained matches.
-  std::vector<std::pair<int, int>> pairs;
-  for (const features::Match& m : best.matches) pairs.emplace_back(m.query, m.train);
-  std::vector<Eigen::Vector2d> x1, x2;
-  EssentialResult E;
-  RelativePose rel;
-  if (!solve(pairs, &x1, &x2, &E, &rel) || E.num_inliers < o.init_min_matches / 2) {
-    *reason = fmt::format("essential matrix from {} matches: {} ({} inliers)", pairs.size(),
-                          E.success ? "too few inliers" : E.message, E.num_inliers);
-    return false;
-  }
-  {
+  // Both cameras' features with descriptors, for matching along the epipolar lines of poses.
+  const auto match_along_epipolar_lines = [&](const SE3d& T_world_a, const SE3d& T_world_b) {
     EpipolarMatchSide side_a, side_b;
     std::vector<int> index_a, index_b;
-    side_a.T_world_cam = SE3d();
-    side_b.T_world_cam = rel.T_2_1.inverse();
+    side_a.T_world_cam = T_world_a;
+    side_b.T_world_cam = T_world_b;
     side_a.focal_px = ca.focal_px;
     side_b.focal_px = cb.focal_px;
     for (int i = 0; i < ca.features.size(); ++i) {
@@ -112,10 +84,74 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     mo.band_px = 2.0 * o.init_max_epipolar_px;
     mo.max_distance = o.max_descriptor_distance;
     mo.max_ratio = o.descriptor_ratio;
-    const std::vector<EpipolarMatch> guided = MatchAlongEpipolarLines(side_a, side_b, mo);
-    if (guided.size() > static_cast<std::size_t>(E.num_inliers)) {
-      std::vector<std::pair<int, int>> more;
-      for (const EpipolarMatch& m : guided) more.emplace_back(index_a[m.a], index_b[m.b]);
+    std::vector<std::pair<int, int>> pairs;
+    for (const EpipolarMatch& m : MatchAlongEpipolarLines(side_a, side_b, mo))
+      pairs.emplace_back(index_a[m.a], index_b[m.b]);
+    return pairs;
+  };
+
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<Eigen::Vector2d> x1, x2;
+  std::vector<char> usable;  // per pair: in front of both cameras (when the pose says so)
+  SE3d T_map_a, T_map_b;
+  double baseline = 1.0;  // in map units
+  Sim3d S_world_map;      // the metric world frame from the map's
+  const bool known_both = ca.known_pose && cb.known_pose;
+  if (known_both && o.init_trust_known_relative_pose) {
+    // The known relative pose, no essential matrix: the features are matched along the known
+    // epipolar lines and triangulated in the world frame (co_slam_options.h says when).
+    T_map_a = *ca.known_pose;
+    T_map_b = *cb.known_pose;
+    baseline = (T_map_a.translation() - T_map_b.translation()).norm();
+    if (baseline < 1e-3) {
+      *reason = fmt::format("the known start poses of cameras {} and {} are {:.4f} m apart",
+                            best.a, best.b, baseline);
+      return false;
+    }
+    pairs = match_along_epipolar_lines(T_map_a, T_map_b);
+    if (static_cast<int>(pairs.size()) < o.init_min_points) {
+      *reason = fmt::format(
+          "{} matches along the epipolar lines of the known start poses, need {} (do the start "
+          "poses agree with the images?)",
+          pairs.size(), o.init_min_points);
+      return false;
+    }
+    for (const auto& [i, j] : pairs) {
+      x1.push_back(ca.xn[i]);
+      x2.push_back(cb.xn[j]);
+    }
+    usable.assign(pairs.size(), 1);
+  } else {
+    EssentialOptions eo;
+    eo.max_error_px = o.init_max_epipolar_px;
+    eo.focal_px = 0.5 * (ca.focal_px + cb.focal_px);
+    eo.ransac.seed = o.seed;
+    const auto solve = [&](const std::vector<std::pair<int, int>>& candidates,
+                           std::vector<Eigen::Vector2d>* y1, std::vector<Eigen::Vector2d>* y2,
+                           EssentialResult* E, RelativePose* rel) {
+      y1->clear();
+      y2->clear();
+      for (const auto& [i, j] : candidates) {
+        y1->push_back(ca.xn[i]);
+        y2->push_back(cb.xn[j]);
+      }
+      *E = EstimateEssential(*y1, *y2, eo);
+      if (!E->success) return false;
+      *rel = RecoverRelativePose(E->model, *y1, *y2, E->inlier_mask);
+      return rel->success;
+    };
+    // Seeds from unconstrained descriptor matching, then every feature searched along the
+    // epipolar lines of the seeds' relative pose: wide baselines leave few unconstrained matches.
+    for (const features::Match& m : best.matches) pairs.emplace_back(m.query, m.train);
+    EssentialResult E;
+    RelativePose rel;
+    if (!solve(pairs, &x1, &x2, &E, &rel) || E.num_inliers < o.init_min_matches / 2) {
+      *reason = fmt::format("essential matrix from {} matches: {} ({} inliers)", pairs.size(),
+                            E.success ? "too few inliers" : E.message, E.num_inliers);
+      return false;
+    }
+    std::vector<std::pair<int, int>> more = match_along_epipolar_lines(SE3d(), rel.T_2_1.inverse());
+    if (more.size() > static_cast<std::size_t>(E.num_inliers)) {
       std::vector<Eigen::Vector2d> y1, y2;
       EssentialResult E2;
       RelativePose rel2;
@@ -127,19 +163,30 @@ bool TryInitialise(SystemState* s, std::string* reason) {
         rel = std::move(rel2);
       }
     }
+    if (E.num_inliers < o.init_min_points) {
+      *reason =
+          fmt::format("essential matrix: {} inliers, need {}", E.num_inliers, o.init_min_points);
+      return false;
+    }
+    // Map frame: camera a at the origin, unit baseline (metric only with known poses of both).
+    T_map_b = rel.T_2_1.inverse();
+    usable = rel.in_front_mask;
+    if (known_both) {
+      // The relative pose of the images, the frame and scale of the known poses.
+      const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
+      const std::vector<SE3d> world_poses = {*ca.known_pose, *cb.known_pose};
+      const MetricAlignment align = AlignStartPoses(map_poses, world_poses);
+      if (!align.ok) {
+        *reason = "metric alignment to the start poses: " + align.reason;
+        return false;
+      }
+      S_world_map = align.S_world_map;
+    }
   }
-  if (E.num_inliers < o.init_min_points) {
-    *reason =
-        fmt::format("essential matrix: {} inliers, need {}", E.num_inliers, o.init_min_points);
-    return false;
-  }
-  // Map frame: camera a at the origin, unit baseline.
-  const SE3d T_map_a;
-  const SE3d T_map_b = rel.T_2_1.inverse();
-  const std::vector<SE3d> T_cam_map = {T_map_a.inverse(), rel.T_2_1};
+  const std::vector<SE3d> T_cam_map = {T_map_a.inverse(), T_map_b.inverse()};
 
   TriangulationOptions to;
-  to.focal_px = eo.focal_px;
+  to.focal_px = 0.5 * (ca.focal_px + cb.focal_px);
   to.min_angle_deg = o.init_min_angle_deg;
   to.max_error_px = o.triangulation_max_error_px;
   struct NewPoint {
@@ -148,11 +195,12 @@ bool TryInitialise(SystemState* s, std::string* reason) {
   };
   std::vector<NewPoint> created;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!rel.in_front_mask[k]) continue;
+    if (!usable[k]) continue;
     const std::vector<Eigen::Vector2d> obs = {x1[k], x2[k]};
     TriangulatedPoint p = TriangulatePoint(T_cam_map, obs, to);
-    // Distances in the map's unit-baseline frame: the limits scale with the baseline.
-    if (p.ok() && p.point_world.norm() > 0.05 && p.point_world.norm() < 40.0) {
+    // Distances from camera a in baselines: the limits scale with the baseline.
+    const double distance = (p.point_world - T_map_a.translation()).norm() / baseline;
+    if (p.ok() && distance > 0.05 && distance < 40.0) {
       created.push_back({static_cast<int>(k), p});
     }
   }
@@ -162,19 +210,7 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     return false;
   }
 
-  Sim3d S_world_map;
-  if (ca.known_pose && cb.known_pose) {
-    const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
-    const std::vector<SE3d> world_poses = {*ca.known_pose, *cb.known_pose};
-    const MetricAlignment align = AlignStartPoses(map_poses, world_poses);
-    if (!align.ok) {
-      *reason = "metric alignment to the start poses: " + align.reason;
-      return false;
-    }
-    S_world_map = align.S_world_map;
-  }
   const Eigen::Matrix3d sR = S_world_map.scale() * S_world_map.rotation().matrix();
-
   ca.T_world_cam = S_world_map.TransformPose(T_map_a);
   cb.T_world_cam = S_world_map.TransformPose(T_map_b);
   for (CameraSlot* c : {&ca, &cb}) {
