@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git
   # libraries (DESIGN.md section 4)
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
-  libfmt-dev nlohmann-json3-dev libtbb-dev
+  libfmt-dev nlohmann-json3-dev libtbb-dev libapriltag-dev
   # reconstruction: 2D constrained Delaunay (CGAL), Poisson surface (Open3D)
   libcgal-dev libopen3d-dev
   # simulator: OpenGL through a surfaceless EGL context (Mesa llvmpipe or a GPU), Embree rays,
