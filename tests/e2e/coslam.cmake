@@ -24,3 +24,12 @@ if(TARGET mavis::coslam AND TARGET mavis::sim)
     DEPS mavis::coslam mavis::sim
     LABELS e2e)
 endif()
+# The metric world frame from AprilTag markers on rendered images (owner: coslam): two cameras
+# without start poses map the arena up to scale; three markers on the south wall give
+# S_world_map. Skips without OpenGL.
+if(TARGET mavis::coslam AND TARGET mavis::sim)
+  mavis_add_test(e2e_coslam_markers_test
+    SRCS ${CMAKE_CURRENT_LIST_DIR}/coslam_markers_e2e_test.cc
+    DEPS mavis::coslam mavis::sim
+    LABELS e2e)
+endif()

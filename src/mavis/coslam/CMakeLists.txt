@@ -12,5 +12,5 @@ mavis_add_library(coslam
        target_estimator.cc metric_alignment.cc camera_pose_estimator.cc epipolar_matcher.cc
        image_front_end.cc co_slam_options.cc co_slam_system.cc internal/system_state.cc
        internal/initialiser.cc internal/pose_stage.cc internal/classify_stage.cc
-       internal/mapping_stage.cc internal/bundle_stage.cc
+       internal/mapping_stage.cc internal/bundle_stage.cc marker_frame.cc
   DEPS mavis::base mavis::geometry mavis::cameras mavis::features opencv_core opencv_imgproc)

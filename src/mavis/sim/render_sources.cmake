@@ -17,6 +17,7 @@ set(MAVIS_SIM_RENDER_SRCS
   procedural_texture.cc
   scene_builder.cc
   scene_generators.cc
+  scene_markers.cc
   scene_yaml.cc
   sensor_effects.cc
 )
