@@ -20,6 +20,7 @@
 #include "commands/eval_report.h"
 #include "mavis/base/errors.h"
 #include "mavis/pipelines/coslam_dataset.h"
+#include "mavis/pipelines/marker_file.h"
 #include "mavis/pipelines/progress_bar.h"
 #include "mavis/pipelines/run_folder.h"
 #endif
@@ -42,6 +43,7 @@ struct CoslamArgs {
   double duration_s = 0.0;
   std::uint64_t seed = 1;
   bool trust_start_poses = false;
+  std::string markers;
   bool overwrite = false;
   bool no_eval = false;
   bool no_figure = false;
@@ -83,6 +85,7 @@ void RunCoslam(const CoslamArgs& args) {
   options.duration_s = args.duration_s;
   options.coslam.seed = args.seed;
   options.coslam.init_trust_known_relative_pose = args.trust_start_poses;
+  if (!args.markers.empty()) options.markers = pipelines::LoadMarkerFile(args.markers);
   options.Check();
   if (!args.out.empty()) pipelines::PrepareRunFolder(args.out, args.overwrite);
 
@@ -121,6 +124,9 @@ void RegisterCoslamCommand(CLI::App& app) {
                   "at their calibrated mounts: a metric map); none: map up to scale")
       ->check(CLI::IsMember({"groundtruth", "none"}))
       ->capture_default_str();
+  cmd->add_option("--markers", args->markers,
+                  "AprilTag marker file (id, size, world pose; docs/coslam.md): the run's poses "
+                  "and map end in the markers' world frame");
   cmd->add_flag("--trust-start-poses", args->trust_start_poses,
                 "initialise at the start poses' relative pose as it is (no essential matrix); "
                 "for exact start poses, not for a calibration the images disagree with");

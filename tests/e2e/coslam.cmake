@@ -30,6 +30,6 @@ endif()
 if(TARGET mavis::coslam AND TARGET mavis::sim)
   mavis_add_test(e2e_coslam_markers_test
     SRCS ${CMAKE_CURRENT_LIST_DIR}/coslam_markers_e2e_test.cc
-    DEPS mavis::coslam mavis::sim
+    DEPS mavis::coslam mavis::sim opencv_imgcodecs opencv_imgproc
     LABELS e2e)
 endif()

@@ -14,6 +14,7 @@
 
 #include "mavis/base/errors.h"
 #include "mavis/pipelines/coslam_dataset.h"
+#include "mavis/pipelines/marker_file.h"
 #include "mavis/pipelines/sim_export.h"
 #include "mavis/pipelines/slam_run.h"
 #include "test_support.h"
@@ -104,6 +105,47 @@ TEST(CoSlamDatasetE2e, PerRobotAteAgainstEachCameraAloneMovingTarget) {
   std::vector<RobotAte> ate;
   if (!RunPair("arena_pair_dynamic", &ate)) GTEST_SKIP() << "no OpenGL rendering here";
   CheckPair(ate);
+}
+
+// The metric world frame from markers instead of start poses (scenarios/arena_pair_markers.yaml:
+// the static pair with three 0.6 m AprilTags on boards 7 m from the cameras): the export writes
+// markers.yaml, coslam runs without start poses and ends in the markers' frame. Measured: scale
+// from 12 corners (3 markers), corner RMS 0.010 m, metric ATE 0.075 / 0.079 m (0.048 / 0.107 m
+// with the known start poses of arena_pair_static).
+TEST(CoSlamDatasetE2e, MarkersGiveTheMetricFrameWithoutStartPoses) {
+  const fs::path scenario_file = fs::path(MAVIS_SOURCE_DIR) / "scenarios" / "arena_pair_markers.yaml";
+  const sim::Scenario scenario = LoadScenarioWithOverrides(scenario_file);
+  const fs::path dir = testing::TestTempDir() / "arena_pair_markers";
+  SimExportOptions export_options;
+  export_options.overwrite = true;
+  export_options.write_scene_mesh = false;
+  try {
+    ExportScenario(scenario, dir, export_options);
+  } catch (const UserError& e) {
+    if (std::string(e.what()).find("OpenGL") != std::string::npos) {
+      GTEST_SKIP() << "no OpenGL rendering here";
+    }
+    throw;
+  }
+  ASSERT_TRUE(fs::exists(dir / "markers.yaml"));
+  CoSlamDatasetOptions options;
+  options.start_poses = CoSlamStartPoses::kNone;
+  options.markers = LoadMarkerFile(dir / "markers.yaml");
+  ASSERT_EQ(options.markers.size(), 3u);
+  const CoSlamDatasetResult r = RunCoSlamOnDataset(dir, options);
+  std::printf("%s", FormatCoSlamDatasetSummary(r).c_str());
+  const MarkerFrameMetrics& m = r.metrics.markers;
+  ASSERT_TRUE(m.result.ok) << m.result.reason;
+  EXPECT_TRUE(m.applied);
+  EXPECT_TRUE(r.metrics.metric_map);
+  EXPECT_EQ(m.result.num_markers, 3);
+  EXPECT_LT(m.result.rms_m, 0.03);
+  for (const CoSlamCameraMetrics& cm : r.metrics.cameras) {
+    SCOPED_TRACE(cm.label);
+    ASSERT_TRUE(cm.metric.ok);
+    EXPECT_LT(cm.metric.ate_rmse_m, 0.15);
+    EXPECT_EQ(cm.num_pose_steps, cm.num_steps);
+  }
 }
 
 }  // namespace

@@ -8,12 +8,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "mavis/cameras/pinhole_camera.h"
 #include "mavis/coslam/co_slam_system.h"
@@ -61,6 +64,24 @@ std::vector<coslam::KnownMarker> Markers() {
   return out;
 }
 
+// The camera image with the detected markers outlined (corner 0, bottom-left, as a dot) and
+// their ids.
+void WriteFigure(const cv::Mat& grey, const std::vector<features::AprilTagDetection>& found,
+                 const char* path) {
+  cv::Mat colour;
+  cv::cvtColor(grey, colour, cv::COLOR_GRAY2BGR);
+  for (const features::AprilTagDetection& d : found) {
+    std::vector<cv::Point> poly;
+    for (const Eigen::Vector2d& c : d.corners_px)
+      poly.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+    cv::polylines(colour, poly, true, cv::Scalar(0, 200, 255), 2);
+    cv::circle(colour, poly[0], 4, cv::Scalar(0, 0, 255), -1);
+    cv::putText(colour, std::to_string(d.id), poly[3] + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX,
+                0.6, cv::Scalar(0, 200, 255), 2);
+  }
+  cv::imwrite(path, colour);
+}
+
 TEST(CoSlamMarkersE2e, MarkersGiveTheMetricWorldFrameOfAMapWithoutStartPoses) {
   sim::SceneBuilder builder("arena_markers");
   {
@@ -88,6 +109,7 @@ TEST(CoSlamMarkersE2e, MarkersGiveTheMetricWorldFrameOfAMapWithoutStartPoses) {
   coslam::MarkerWorldFrame frame(markers);
   const int steps = static_cast<int>(kDurationS * kRateHz);
   std::vector<std::vector<std::optional<SE3d>>> T_map_cam(steps, std::vector<std::optional<SE3d>>(2));
+  const char* figure = std::getenv("MAVIS_MARKERS_FIGURE");  // a PNG path, for the docs
   int detections = 0;
   int seen_by[2][3] = {{0, 0, 0}, {0, 0, 0}};
   for (int k = 0; k < steps; ++k) {
@@ -101,6 +123,7 @@ TEST(CoSlamMarkersE2e, MarkersGiveTheMetricWorldFrameOfAMapWithoutStartPoses) {
       if (!step.cameras[c].pose_valid) continue;
       T_map_cam[k][c] = step.cameras[c].T_world_cam;
       const std::vector<features::AprilTagDetection> found = detector.Detect(images[c]);
+      if (k == steps - 1 && c == 0 && figure != nullptr) WriteFigure(images[c], found, figure);
       detections += static_cast<int>(found.size());
       for (const auto& d : found) ++seen_by[c][d.id - 20];
       frame.Add(*camera, step.cameras[c].T_world_cam, found);

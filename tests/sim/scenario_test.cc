@@ -351,6 +351,12 @@ TEST(ScenarioYaml, RejectsBadInputNamingFileAndLine) {
        "'seed' must be a non-negative integer"},
       {"duration_s: 5\nscene: {generator: moon}\n", "x.yaml:2", "unknown scene generator 'moon'"},
       {"duration_s: 5\nscene: {file: a.yaml, generator: room}\n", "x.yaml:2", "either 'file'"},
+      {"duration_s: 5\nscene:\n  generator: room\n  markers:\n"
+       "    - {id: 3, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 0, 1]}\n",
+       "x.yaml:5", "facing_world with a horizontal part"},
+      {"duration_s: 5\nscene:\n  generator: room\n  markers:\n"
+       "    - {id: 3, size_m: 0.4, facing_world: [0, 1, 0]}\n",
+       "x.yaml:5", "needs 'position_world'"},
       {head + "  - name: a\n    type: quadrotor\n    preset: zeppelin\n", "x.yaml:6",
        "unknown quadrotor preset 'zeppelin'"},
       {head + "  - name: a\n    type: blimp\n", "x.yaml:5", "unknown vehicle type 'blimp'"},

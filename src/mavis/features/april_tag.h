@@ -44,6 +44,12 @@ struct AprilTagDetection {
 // The marker's corners in its own frame, in the order of AprilTagDetection::corners_px.
 std::array<Eigen::Vector3d, 4> AprilTagCorners(double size_m);
 
+// T_world_marker of an upright marker (its y along world +z, z up being the world's convention)
+// centred at centre_world and facing along facing_world (a wall's inward normal; its vertical
+// part is dropped). MAVIS_CHECK: a facing direction with no horizontal part.
+Eigen::Matrix4d UprightMarkerPose(const Eigen::Vector3d& centre_world,
+                                  const Eigen::Vector3d& facing_world);
+
 class AprilTagDetector {
  public:
   explicit AprilTagDetector(const AprilTagOptions& options = {});

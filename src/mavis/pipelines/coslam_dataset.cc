@@ -207,6 +207,52 @@ void CoSlamDatasetOptions::Check() const {
 
 namespace {
 
+// Solves the markers' world frame and moves the estimates, the map and the dynamic points into
+// it (the covariances rotate and scale with it).
+void ApplyMarkerFrame(const coslam::MarkerWorldFrame& frame, CoSlamDatasetResult* r) {
+  MarkerFrameMetrics& m = r->metrics.markers;
+  m.result = frame.Solve();
+  if (!m.result.ok) {
+    r->events.push_back("markers: no world frame: " + m.result.reason);
+    return;
+  }
+  const Sim3d& S = m.result.S_world_map;
+  for (CoSlamDatasetCamera& c : r->cameras) {
+    for (StampedPose& sample : c.estimate) sample.T_world_x = S.TransformPose(sample.T_world_x);
+  }
+  const Eigen::Matrix3d sR = S.scale() * S.rotation().matrix();
+  for (coslam::MapPointSummary& p : r->map) {
+    p.p_world = S * p.p_world;
+    p.covariance = sR * p.covariance * sR.transpose();
+  }
+  for (Eigen::Vector3d& p : r->dynamic_points) p = S * p;
+  // The per-step results too; a pose covariance's translation part ([rho; phi], right
+  // perturbation) scales with the map.
+  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
+  J.topLeftCorner<3, 3>() *= S.scale();
+  for (CoSlamDatasetStep& step : r->steps) {
+    for (coslam::CameraResult& c : step.cameras) {
+      if (!c.pose_valid) continue;
+      c.T_world_cam = S.TransformPose(c.T_world_cam);
+      c.covariance = J * c.covariance * J.transpose();
+    }
+    if (step.target.valid) {
+      coslam::TargetEstimate& t = step.target;
+      for (Eigen::Vector3d* p : {&t.p_world, &t.p_smoothed_world, &t.p_medoid_world,
+                                 &t.p_measured_world}) {
+        *p = S * *p;
+      }
+      t.v_world = S.scale() * (S.rotation() * t.v_world);
+      t.sigma_p_m *= S.scale();
+    }
+  }
+  m.applied = true;
+  r->events.push_back(fmt::format(
+      "markers: world frame from {} markers ({} corners), scale {:.4f}, corner RMS {:.4f} m; "
+      "poses and map moved into it",
+      m.result.num_markers, m.result.num_corners, S.scale(), m.result.rms_m));
+}
+
 // Start poses per camera. Cameras of a vehicle with ground truth start at it (its first sample
 // when it begins after the first step: a rig's cameras then still start at their calibrated
 // relative pose); a vehicle without ground truth puts its body at the identity when it is the
@@ -259,7 +305,8 @@ void ComputeMetrics(const CoSlamDatasetOptions& options, CoSlamDatasetResult* r)
   }
   bool all_known = true;
   for (const CoSlamDatasetCamera& c : r->cameras) all_known = all_known && c.T_world_cam_start;
-  m.metric_map = m.initialised && all_known && !r->steps.empty() && r->steps.front().initialised;
+  m.metric_map = (m.initialised && all_known && !r->steps.empty() && r->steps.front().initialised) ||
+                 m.markers.applied;
 
   std::vector<Timestamp> stamps;
   for (const CoSlamDatasetStep& s : r->steps) stamps.push_back(s.t_ns);
@@ -478,6 +525,13 @@ CoSlamDatasetResult RunCoSlamOnDataset(const fs::path& dataset, const CoSlamData
   }
   coslam::CoSlamSystem system(models, options.coslam, options.front_end);
   system.SetKnownStartPoses(start);
+  std::optional<features::AprilTagDetector> marker_detector;
+  std::optional<coslam::MarkerWorldFrame> marker_frame;
+  if (!options.markers.empty()) {
+    marker_detector.emplace(options.april_tag);
+    marker_frame.emplace(options.markers, options.marker_frame);
+    r.metrics.markers.used = true;
+  }
 
   const Clock::time_point wall_start = Clock::now();
   const Timestamp total_ns = r.sync.t_ns.back() - r.start_ns;
@@ -523,6 +577,11 @@ CoSlamDatasetResult RunCoSlamOnDataset(const fs::path& dataset, const CoSlamData
         last_state[c] = state;
       }
       if (cr.pose_valid) r.cameras[c].estimate.push_back({t_ns, cr.T_world_cam});
+      if (cr.pose_valid && marker_frame) {
+        const std::vector<features::AprilTagDetection> found = marker_detector->Detect(images[c]);
+        for (const features::AprilTagDetection& d : found) ++r.metrics.markers.detections[d.id];
+        marker_frame->Add(*models[c], cr.T_world_cam, found);
+      }
     }
     for (const coslam::GroupEvent& e : step.group_events) {
       r.events.push_back(fmt::format("{:.3f} s: groups {} {} -> {}", t_s,
@@ -535,6 +594,7 @@ CoSlamDatasetResult RunCoSlamOnDataset(const fs::path& dataset, const CoSlamData
     if (progress) progress(t_ns - r.start_ns, total_ns);
   }
   r.map = system.MapPoints();
+  if (marker_frame) ApplyMarkerFrame(*marker_frame, &r);
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   ComputeMetrics(options, &r);
   r.metrics.wall_time_s = wall_s;

@@ -15,6 +15,10 @@
 //        ▼
 //   per step and camera: state, T_world_cam, health; the map, the dynamic points, timings
 //
+// Markers (optional): the AprilTag detections of every image with the camera's pose give the
+// map's metric world frame (coslam/marker_frame.h); when it can be solved, the estimates and the
+// map are moved into it at the end, so the metric errors are those of the marker frame.
+//
 // Start poses: with kGroundTruth each camera starts at its vehicle's ground truth at the first
 // step (T_world_body * T_body_cam), or - a vehicle without ground truth - at its calibrated
 // mount with the body at the identity (so that two cameras of one rig start at their
@@ -46,6 +50,8 @@
 #include "mavis/coslam/co_slam_frame.h"
 #include "mavis/coslam/co_slam_options.h"
 #include "mavis/coslam/image_front_end.h"
+#include "mavis/coslam/marker_frame.h"
+#include "mavis/features/april_tag.h"
 #include "mavis/geometry/se3.h"
 #include "mavis/geometry/trajectory.h"
 #include "mavis/pipelines/slam_dataset.h"
@@ -94,6 +100,12 @@ struct CoSlamDatasetOptions {
   coslam::CoSlamOptions coslam = DefaultCoSlamOptions();
   coslam::ImageFrontEndOptions front_end;
   int rpe_delta_frames = 10;
+  // Fiducial markers of known placement (marker_file.h): every image is searched for them and,
+  // when their corners can be triangulated, the run's poses and map are put into the markers'
+  // world frame at the end (S_world_map by scale + Kabsch, coslam/marker_frame.h). Empty: none.
+  std::vector<coslam::KnownMarker> markers;
+  coslam::MarkerFrameOptions marker_frame;
+  features::AprilTagOptions april_tag;
 
   static coslam::CoSlamOptions DefaultCoSlamOptions();
   void Check() const;  // InvalidOptions naming the field
@@ -154,6 +166,14 @@ struct DepthStats {
   double p90_m = 0.0;
 };
 
+// The markers' world frame (with CoSlamDatasetOptions::markers).
+struct MarkerFrameMetrics {
+  bool used = false;  // markers were given
+  std::map<int, int> detections;  // per marker id: images it was found in
+  coslam::MarkerFrameResult result;
+  bool applied = false;  // poses and map moved into the markers' frame
+};
+
 struct CoSlamDatasetMetrics {
   int num_cameras = 0;
   int num_steps = 0;
@@ -161,7 +181,8 @@ struct CoSlamDatasetMetrics {
   double sync_max_offset_s = 0.0;
   bool initialised = false;
   double init_s = -1.0;     // first initialised step, seconds after the first step
-  bool metric_map = false;  // initialised at the first step from known start poses
+  bool metric_map = false;  // initialised at the first step from known start poses, or markers
+  MarkerFrameMetrics markers;
   std::string init_reason;  // while not initialised: the last reason
   bool has_ground_truth = false;
   std::vector<CoSlamCameraMetrics> cameras;

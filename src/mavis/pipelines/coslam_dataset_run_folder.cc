@@ -102,6 +102,20 @@ std::string CoSlamDatasetMetricsJson(const CoSlamDatasetResult& r) {
   j["initialised"] = m.initialised;
   j["init_s"] = m.init_s;
   j["metric_map"] = m.metric_map;
+  if (m.markers.used) {
+    Json jm;
+    Json det = Json::object();
+    for (const auto& [id, count] : m.markers.detections) det[std::to_string(id)] = count;
+    jm["detections"] = det;
+    jm["solved"] = m.markers.result.ok;
+    jm["applied"] = m.markers.applied;
+    if (!m.markers.result.ok) jm["reason"] = m.markers.result.reason;
+    jm["num_markers"] = m.markers.result.num_markers;
+    jm["num_corners"] = m.markers.result.num_corners;
+    jm["corner_rms_m"] = m.markers.result.rms_m;
+    jm["scale"] = m.markers.result.S_world_map.scale();
+    j["markers"] = jm;
+  }
   if (!m.init_reason.empty()) j["last_init_reason"] = m.init_reason;
   j["has_ground_truth"] = m.has_ground_truth;
   Json cams = Json::array();
@@ -180,10 +194,25 @@ std::string FormatCoSlamDatasetSummary(const CoSlamDatasetResult& r) {
                      dropped, fmt::join(m.dropped_frames, "/"), m.sync_max_offset_s * 1e3);
   if (m.initialised) {
     out << fmt::format("  map              initialised at {:.2f} s, {}; {} static, {} dynamic\n",
-                       m.init_s, m.metric_map ? "metric (known start poses)" : "up to scale",
+                       m.init_s,
+                       m.markers.applied ? "metric (markers)"
+                       : m.metric_map    ? "metric (known start poses)"
+                                         : "up to scale",
                        m.final_static, m.final_dynamic);
   } else {
     out << fmt::format("  map              NOT initialised: {}\n", m.init_reason);
+  }
+  if (m.markers.used) {
+    std::vector<std::string> seen;
+    for (const auto& [id, count] : m.markers.detections) seen.push_back(fmt::format("{}: {}", id, count));
+    out << fmt::format("  markers          images per id {{{}}}; {}\n", fmt::join(seen, ", "),
+                       m.markers.result.ok
+                           ? fmt::format("world frame from {} markers ({} corners), scale {:.4f}, "
+                                         "corner RMS {:.4f} m",
+                                         m.markers.result.num_markers, m.markers.result.num_corners,
+                                         m.markers.result.S_world_map.scale(),
+                                         m.markers.result.rms_m)
+                           : "no world frame: " + m.markers.result.reason);
   }
   for (std::size_t c = 0; c < m.cameras.size(); ++c) {
     const CoSlamCameraMetrics& cm = m.cameras[c];

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -234,7 +235,7 @@ sim::Scenario LoadScenarioWithOverrides(const fs::path& path, const ScenarioOver
 
 void RemovePreviousExport(const sim::Scenario& scenario, const fs::path& out) {
   std::vector<fs::path> doomed = {out / "scene_mesh.ply", out / "structure_gt.ply",
-                                  out / "scenario.yaml"};
+                                  out / "scenario.yaml", out / "markers.yaml"};
   for (const sim::VehicleOptions& vehicle : scenario.world.vehicles) {
     doomed.push_back(out / vehicle.name);
   }
@@ -243,6 +244,30 @@ void RemovePreviousExport(const sim::Scenario& scenario, const fs::path& out) {
     fs::remove_all(path, ec);
     if (ec) throw InputError(path, 0, fmt::format("cannot remove: {}", ec.message()));
   }
+}
+
+// The scene's AprilTag markers as a marker file (marker_file.h) for `mavis coslam --markers`.
+std::int64_t WriteMarkerFile(const std::vector<sim::MarkerPlacement>& markers,
+                             const fs::path& path) {
+  std::string text =
+      "# AprilTag tag36h11 markers of the scene, world frame (pipelines/marker_file.h);\n"
+      "# rotation of T_world_marker, R = Rz(yaw) Ry(pitch) Rx(roll)\nmarkers:\n";
+  for (const sim::MarkerPlacement& m : markers) {
+    const Eigen::Matrix3d R = m.T_world_marker.rotation().matrix();
+    const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+    const double roll = std::atan2(R(2, 1), R(2, 2));
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    const Eigen::Vector3d& p = m.T_world_marker.translation();
+    text += fmt::format(
+        "  - {{id: {}, size_m: {:.6g}, position_world: [{:.6f}, {:.6f}, {:.6f}], "
+        "rotation_rpy_deg: [{:.6f}, {:.6f}, {:.6f}]}}\n",
+        m.id, m.size_m, p.x(), p.y(), p.z(), roll * 180.0 / M_PI, pitch * 180.0 / M_PI,
+        yaw * 180.0 / M_PI);
+  }
+  std::ofstream file(path);
+  file << text;
+  if (!file) throw InputError(path, 0, "cannot write the marker file");
+  return static_cast<std::int64_t>(text.size());
 }
 
 SimExportSummary ExportScenario(const sim::Scenario& scenario, const fs::path& out,
@@ -261,6 +286,8 @@ SimExportSummary ExportScenario(const sim::Scenario& scenario, const fs::path& o
   // Before the first step: moving meshes are at their start poses.
   if (options.write_scene_mesh) extra_bytes += WriteSceneMeshes(world.scene(), out);
   if (!scenario.path.empty()) extra_bytes += CopyScenarioFile(scenario, out / "scenario.yaml");
+  if (!scenario.scene.markers.empty())
+    extra_bytes += WriteMarkerFile(scenario.scene.markers, out / "markers.yaml");
 
   std::vector<std::unique_ptr<VehicleSink>> sinks;
   for (int v = 0; v < world.num_vehicles(); ++v) {

@@ -65,8 +65,13 @@ void Scenario::Check() const {
 
 Scene BuildScenarioScene(const Scenario& scenario) {
   scenario.scene.Check();
-  if (!scenario.scene.file.empty()) return LoadSceneYaml(scenario.scene.file);
-  return MakeBuiltinScene(scenario.scene.generator, scenario.scene.generator_options);
+  Scene scene = !scenario.scene.file.empty()
+                    ? LoadSceneYaml(scenario.scene.file)
+                    : MakeBuiltinScene(scenario.scene.generator, scenario.scene.generator_options);
+  if (scenario.scene.markers.empty()) return scene;
+  SceneBuilder b(std::move(scene));
+  for (const MarkerPlacement& m : scenario.scene.markers) AddAprilTagPlate(&b, m);
+  return std::move(b).Build();
 }
 
 namespace internal {

@@ -57,6 +57,7 @@
 #include "mavis/base/timestamp.h"
 #include "mavis/sim/scene.h"
 #include "mavis/sim/scene_generators.h"
+#include "mavis/sim/scene_markers.h"
 #include "mavis/sim/world.h"
 
 namespace mavis::sim {
@@ -67,6 +68,9 @@ struct SceneSource {
   SceneGeneratorOptions generator_options;
   // Used as is; the loader resolves a relative path of the file against the scenario's folder.
   std::filesystem::path file;
+  // AprilTag plates added to the scene (scene_markers.h), e.g. on walls:
+  //   markers: [{id: 20, size_m: 0.4, position_world: [x, y, z], facing_world: [0, 1, 0]}]
+  std::vector<MarkerPlacement> markers;
   void Check() const;  // exactly one of generator and file, a known generator
 };
 

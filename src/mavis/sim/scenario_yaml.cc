@@ -3,6 +3,7 @@
 // scenario_sensor_yaml.cc.
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -21,9 +22,34 @@ namespace {
 
 using internal::YamlReader;
 
+std::vector<MarkerPlacement> ParseMarkers(const YamlReader& r, const YAML::Node& node) {
+  if (!node.IsSequence()) r.Fail(node, "scene 'markers' must be a list");
+  std::vector<MarkerPlacement> out;
+  for (const YAML::Node& m : node) {
+    r.CheckMap(m, "a marker", {"id", "size_m", "position_world", "facing_world"});
+    MarkerPlacement p;
+    p.id = r.Int(m, "id", -1);
+    if (p.id < 0 || p.id > 586) r.Fail(m, fmt::format("marker id {}: tag36h11 has ids 0..586", p.id));
+    for (const MarkerPlacement& q : out) {
+      if (q.id == p.id) r.Fail(m, fmt::format("marker {} is listed twice", p.id));
+    }
+    p.size_m = r.PositiveDouble(m, "size_m", p.size_m);
+    r.Required(m, "position_world", "a marker");
+    const Eigen::Vector3d position = r.Vector3(m, "position_world", Eigen::Vector3d::Zero());
+    const Eigen::Vector3d facing = r.Vector3(m, "facing_world", Eigen::Vector3d::Zero());
+    if (std::hypot(facing.x(), facing.y()) < 1e-6) {
+      r.Fail(m, "a marker needs facing_world with a horizontal part (the wall's inward normal)");
+    }
+    p.T_world_marker = MarkerOnWall(position, facing);
+    out.push_back(p);
+  }
+  return out;
+}
+
 SceneSource ParseScene(const YamlReader& r, const YAML::Node& node) {
-  r.CheckMap(node, "scene", {"generator", "seed", "texel_scale", "file"});
+  r.CheckMap(node, "scene", {"generator", "seed", "texel_scale", "file", "markers"});
   SceneSource source;
+  if (node["markers"]) source.markers = ParseMarkers(r, node["markers"]);
   if (node["file"]) {
     if (node["generator"] || node["seed"] || node["texel_scale"]) {
       r.Fail(node, "scene takes either 'file' or 'generator' (with 'seed', 'texel_scale')");

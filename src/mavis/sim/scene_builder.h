@@ -17,6 +17,8 @@ namespace mavis::sim {
 class SceneBuilder {
  public:
   explicit SceneBuilder(std::string name);
+  // Adds to an existing scene (e.g. markers onto a generated one).
+  explicit SceneBuilder(Scene scene) : scene_(std::move(scene)) {}
 
   // Each returns the index of what it added.
   int AddTexture(Texture texture);

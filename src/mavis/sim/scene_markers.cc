@@ -25,12 +25,8 @@ int AddAprilTagPlate(SceneBuilder* builder, const MarkerPlacement& marker) {
 }
 
 SE3d MarkerOnWall(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& inward_normal) {
-  const Eigen::Vector3d z = Eigen::Vector3d(inward_normal.x(), inward_normal.y(), 0.0).normalized();
-  const Eigen::Vector3d y = Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d x = y.cross(z);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return SE3d(Eigen::Quaterniond(R), centre_world);
+  const Eigen::Matrix4d T = features::UprightMarkerPose(centre_world, inward_normal);
+  return SE3d(Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), T.block<3, 1>(0, 3));
 }
 
 }  // namespace mavis::sim

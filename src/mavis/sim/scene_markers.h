@@ -21,8 +21,7 @@ struct MarkerPlacement {
 // Adds texture, material and mesh "marker<id>"; returns the mesh index.
 int AddAprilTagPlate(SceneBuilder* builder, const MarkerPlacement& marker);
 
-// The marker frame of a plate on a wall, seen from inside: centre, the wall's inward normal
-// (horizontal) and the marker upright (its y along world +z).
+// The marker frame of an upright plate on a wall (features::UprightMarkerPose).
 SE3d MarkerOnWall(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& inward_normal);
 
 }  // namespace mavis::sim
