@@ -4,7 +4,7 @@
 // Then the relocalisation/SfM pieces: ORB descriptors at 500 points of a 752x480 image, FAST+ORB
 // detect-and-describe, SIFT with 2000 features at 640x368, brute-force matching of 1000 x 1000
 // ORB and SIFT descriptors, guided matching, gain-compensated KLT of 300 points through an
-// exposure jump, thumbnails.
+// exposure jump, thumbnails; AprilTag detection of three markers in a textured 640x480 image.
 
 #include <algorithm>
 #include <map>
@@ -14,7 +14,9 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "mavis/features/april_tag.h"
 #include "mavis/features/feature_tracker.h"
 #include "mavis/features/grid_detector.h"
 #include "mavis/features/klt_tracker.h"
@@ -260,6 +262,29 @@ void BM_Thumbnail(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ThumbnailCost(MakeThumbnail(image, 100), other));
 }
 BENCHMARK(BM_Thumbnail)->Unit(benchmark::kMicrosecond);
+
+// Three upright markers (60, 90 and 120 px across) pasted into a textured 640x480 image; Arg:
+// libapriltag's quad_decimate x 10 (10: full resolution, 20: quads searched at half).
+void BM_AprilTagDetect(benchmark::State& state) {
+  cv::Mat image = Texture(640, 480).clone();
+  const int sizes[3] = {60, 90, 120};
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat tag;
+    cv::resize(AprilTagImage(10 + k, 8, 2), tag, cv::Size(sizes[k] * 12 / 8, sizes[k] * 12 / 8), 0,
+               0, cv::INTER_AREA);
+    tag.copyTo(image(cv::Rect(40 + 200 * k, 150, tag.cols, tag.rows)));
+  }
+  AprilTagOptions options;
+  options.quad_decimate = state.range(0) / 10.0;
+  const AprilTagDetector detector(options);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = detector.Detect(image).size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["markers"] = static_cast<double>(found);
+}
+BENCHMARK(BM_AprilTagDetect)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mavis::features
