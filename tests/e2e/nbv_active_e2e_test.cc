@@ -41,8 +41,8 @@ TEST(ActiveModelE2e, OnePlanRaisesCoverageAndCompleteness) {
   EXPECT_GT(second.coverage.reconstructed_fraction(), first.coverage.reconstructed_fraction());
   // The dense model is not identical run to run: iteration 0 of the same (deterministic) flight
   // gave 113.7-132.1 k faces and 66.3-67.0 % completeness at tau in three runs, and still
-  // 113.8-116.2 k faces with one Poisson thread or one dense thread (four runs), so the cause is
-  // elsewhere and not found yet. One plan of 8 views added -0.1, +0.9 and +1.4 points at tau in
+  // 113.8-124.9 k faces with one Poisson thread, one dense thread or one SfM bundle-adjustment
+  // thread (six runs), so the cause is elsewhere and not found yet. One plan of 8 views added -0.1, +0.9 and +1.4 points at tau in
   // those three runs (the -0.1 under a loaded machine): within that spread the completeness must
   // not fall; the gain itself is measured on the full loop (docs/nbv.md).
   EXPECT_GT(second.observable.completeness_2tau, first.observable.completeness_2tau - 0.01);
