@@ -33,20 +33,27 @@ struct RobotAte {
   int steps = 0;
 };
 
-// Exports the scenario, runs both estimators; false when nothing can be rendered here.
-bool RunPair(const std::string& name, std::vector<RobotAte>* out) {
+// Exports scenarios/<name>.yaml into a temp folder; false when nothing can be rendered here.
+bool Export(const std::string& name, fs::path* dir) {
   const fs::path scenario_file = fs::path(MAVIS_SOURCE_DIR) / "scenarios" / (name + ".yaml");
   const sim::Scenario scenario = LoadScenarioWithOverrides(scenario_file);
-  const fs::path dir = testing::TestTempDir() / name;
+  *dir = testing::TestTempDir() / name;
   SimExportOptions export_options;
   export_options.overwrite = true;
   export_options.write_scene_mesh = false;
   try {
-    ExportScenario(scenario, dir, export_options);
+    ExportScenario(scenario, *dir, export_options);
   } catch (const UserError& e) {
     if (std::string(e.what()).find("OpenGL") != std::string::npos) return false;
     throw;
   }
+  return true;
+}
+
+// Exports the scenario, runs both estimators; false when nothing can be rendered here.
+bool RunPair(const std::string& name, std::vector<RobotAte>* out) {
+  fs::path dir;
+  if (!Export(name, &dir)) return false;
   const CoSlamDatasetResult co = RunCoSlamOnDataset(dir);
   std::printf("%s", FormatCoSlamDatasetSummary(co).c_str());
   out->assign(2, {});
@@ -113,20 +120,8 @@ TEST(CoSlamDatasetE2e, PerRobotAteAgainstEachCameraAloneMovingTarget) {
 // from 12 corners (3 markers), corner RMS 0.010 m, metric ATE 0.075 / 0.079 m (0.048 / 0.107 m
 // with the known start poses of arena_pair_static).
 TEST(CoSlamDatasetE2e, MarkersGiveTheMetricFrameWithoutStartPoses) {
-  const fs::path scenario_file = fs::path(MAVIS_SOURCE_DIR) / "scenarios" / "arena_pair_markers.yaml";
-  const sim::Scenario scenario = LoadScenarioWithOverrides(scenario_file);
-  const fs::path dir = testing::TestTempDir() / "arena_pair_markers";
-  SimExportOptions export_options;
-  export_options.overwrite = true;
-  export_options.write_scene_mesh = false;
-  try {
-    ExportScenario(scenario, dir, export_options);
-  } catch (const UserError& e) {
-    if (std::string(e.what()).find("OpenGL") != std::string::npos) {
-      GTEST_SKIP() << "no OpenGL rendering here";
-    }
-    throw;
-  }
+  fs::path dir;
+  if (!Export("arena_pair_markers", &dir)) GTEST_SKIP() << "no OpenGL rendering here";
   ASSERT_TRUE(fs::exists(dir / "markers.yaml"));
   CoSlamDatasetOptions options;
   options.start_poses = CoSlamStartPoses::kNone;

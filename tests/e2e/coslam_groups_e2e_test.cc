@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "arena_circle_camera.h"
 #include "mavis/cameras/pinhole_camera.h"
 #include "mavis/coslam/co_slam_system.h"
 #include "mavis/sim/camera_renderer.h"
@@ -49,15 +50,7 @@ double CircleAngle(int camera, double t_s) {
 
 // The camera at its circle position looking radially outwards, 5 deg down, z up in the world.
 SE3d CameraPose(int camera, double t_s) {
-  const double a = CircleAngle(camera, t_s);
-  const Eigen::Vector3d eye(kRadiusM * std::cos(a), kRadiusM * std::sin(a), 1.2);
-  const Eigen::Vector3d z =
-      Eigen::Vector3d(std::cos(a), std::sin(a), -std::tan(5.0 * kDegToRad)).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return SE3d(Eigen::Quaterniond(R), eye);
+  return testing::OutwardCameraOnCircle(CircleAngle(camera, t_s), kRadiusM);
 }
 
 struct GroupEventAt {
@@ -75,6 +68,7 @@ struct RunResult {
   double relative_error_m = 0.0;  // RMS of the camera 1 - camera 0 position error, same window
   std::vector<int> tracked{0, 0};
   int num_groups_last = 0;
+  double grouping_ms_mean = 0.0, grouping_ms_max = 0.0;  // includes the cross-group PnP
 };
 
 // window_start_s < 0: the window of the errors starts at the first merge (else at 15 s).
@@ -127,6 +121,8 @@ RunResult RunScenario(bool map_merge, double window_start_s, const std::string& 
     for (int c = 0; c < 2; ++c)
       images.push_back(renderers[c].Render(CameraPose(c, t_s), t_ns).grey);
     const coslam::CoSlamStep step = system.ProcessImages(t_ns, images);
+    out.grouping_ms_mean += step.timings.grouping_ms / frames;
+    out.grouping_ms_max = std::max(out.grouping_ms_max, step.timings.grouping_ms);
     for (const coslam::GroupEvent& e : step.group_events) {
       out.events.push_back({t_s, e.kind});
       if (e.kind == coslam::GroupEvent::Kind::kMerge && out.merge_t_s < 0.0) out.merge_t_s = t_s;
@@ -190,6 +186,8 @@ void Print(const char* name, const RunResult& r) {
       "position error %.3f m RMS\n",
       name, r.tracked[0], r.tracked[1], static_cast<int>(kDurationS * kRateHz),
       r.ate_after_merge_m[0], r.ate_after_merge_m[1], r.relative_error_m);
+  std::printf("%s: grouping stage (with the cross-group matching) %.2f ms mean, %.2f ms max\n",
+              name, r.grouping_ms_mean, r.grouping_ms_max);
 }
 
 TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndMergeWhenTheyMeetAgain) {

@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "arena_circle_camera.h"
 #include "mavis/cameras/pinhole_camera.h"
 #include "mavis/coslam/co_slam_system.h"
 #include "mavis/coslam/marker_frame.h"
@@ -39,15 +40,8 @@ constexpr double kDegToRad = M_PI / 180.0;
 // Camera c on the circle, looking radially outwards and 5 deg down: at -100 / -80 deg (facing
 // the south wall), both moving 3 deg/s.
 SE3d CameraPose(int camera, double t_s) {
-  const double a = ((camera == 0 ? -100.0 : -80.0) + 3.0 * t_s) * kDegToRad;
-  const Eigen::Vector3d eye(kRadiusM * std::cos(a), kRadiusM * std::sin(a), 1.2);
-  const Eigen::Vector3d z =
-      Eigen::Vector3d(std::cos(a), std::sin(a), -std::tan(5.0 * kDegToRad)).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R << x, y, z;
-  return SE3d(Eigen::Quaterniond(R), eye);
+  const double angle_deg = (camera == 0 ? -100.0 : -80.0) + 3.0 * t_s;
+  return testing::OutwardCameraOnCircle(angle_deg * kDegToRad, kRadiusM);
 }
 
 // Three markers on the south wall (y = -6), 5 mm in front of it, below the posters: two that
