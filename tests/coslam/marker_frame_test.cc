@@ -10,10 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include "co_slam_synthetic_scene.h"
 #include "mavis/base/errors.h"
 #include "mavis/base/rng.h"
 #include "mavis/cameras/pinhole_camera.h"
-#include "co_slam_synthetic_scene.h"
 
 namespace mavis::coslam {
 namespace {
@@ -24,22 +24,24 @@ std::vector<KnownMarker> Markers() {
   for (int k = 0; k < 3; ++k) {
     Eigen::Matrix3d R;
     R << -1, 0, 0, 0, 0, -1, 0, 1, 0;  // x = -x_world, y = z_world, z = -y_world
-    out.push_back({10 + k, 0.4, SE3d(Eigen::Quaterniond(R), Eigen::Vector3d(-1.5 + 1.5 * k, 4.0,
-                                                                            1.2 + 0.2 * k))});
+    out.push_back(
+        {10 + k, 0.4,
+         SE3d(Eigen::Quaterniond(R), Eigen::Vector3d(-1.5 + 1.5 * k, 4.0, 1.2 + 0.2 * k))});
   }
   return out;
 }
 
 // The map is the world through S_map_world (a monocular map's arbitrary frame and scale).
 Sim3d MapFromWorld() {
-  return Sim3d(0.37, SO3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.2, 1, 0.3).normalized()))),
-               Eigen::Vector3d(0.4, -1.0, 2.0));
+  return Sim3d(
+      0.37,
+      SO3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.2, 1, 0.3).normalized()))),
+      Eigen::Vector3d(0.4, -1.0, 2.0));
 }
 
 // Detections of `markers` by a camera at T_world_cam, with pixel noise.
 std::vector<features::AprilTagDetection> Detect(const CameraModel& camera, const SE3d& T_world_cam,
-                                                const std::vector<KnownMarker>& markers,
-                                                Rng* rng) {
+                                                const std::vector<KnownMarker>& markers, Rng* rng) {
   std::vector<features::AprilTagDetection> out;
   for (const KnownMarker& m : markers) {
     features::AprilTagDetection d;
@@ -100,7 +102,8 @@ TEST(MarkerWorldFrame, ReportsTooFewMarkersAndAWrongPlacement) {
   {
     // Only marker 10 is known: one marker's corners are too few.
     MarkerWorldFrame frame({markers[0]});
-    for (const SE3d& T : f.T_world_cam) frame.Add(*f.camera, T, Detect(*f.camera, T, markers, &rng));
+    for (const SE3d& T : f.T_world_cam)
+      frame.Add(*f.camera, T, Detect(*f.camera, T, markers, &rng));
     const MarkerFrameResult r = frame.Solve();
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.reason.find("need 8 on 2 or more"), std::string::npos) << r.reason;
@@ -109,10 +112,12 @@ TEST(MarkerWorldFrame, ReportsTooFewMarkersAndAWrongPlacement) {
   {
     // Marker 12 is 0.5 m from where the list says.
     std::vector<KnownMarker> wrong = markers;
-    wrong[2].T_world_marker = SE3d(wrong[2].T_world_marker.rotation(),
-                                   wrong[2].T_world_marker.translation() + Eigen::Vector3d(0.5, 0, 0));
+    wrong[2].T_world_marker =
+        SE3d(wrong[2].T_world_marker.rotation(),
+             wrong[2].T_world_marker.translation() + Eigen::Vector3d(0.5, 0, 0));
     MarkerWorldFrame frame(wrong);
-    for (const SE3d& T : f.T_world_cam) frame.Add(*f.camera, T, Detect(*f.camera, T, markers, &rng));
+    for (const SE3d& T : f.T_world_cam)
+      frame.Add(*f.camera, T, Detect(*f.camera, T, markers, &rng));
     const MarkerFrameResult r = frame.Solve();
     EXPECT_FALSE(r.ok);
     EXPECT_NE(r.reason.find("wrong placement"), std::string::npos) << r.reason;

@@ -131,8 +131,8 @@ RunResult RunScenario(bool map_merge, double window_start_s, const std::string& 
     const double window_s =
         window_start_s >= 0.0 ? window_start_s : (out.merge_t_s >= 0.0 ? out.merge_t_s : 1e9);
     if (t_s >= window_s && step.cameras[0].pose_valid && step.cameras[1].pose_valid) {
-      const Eigen::Vector3d estimated = step.cameras[1].T_world_cam.translation() -
-                                        step.cameras[0].T_world_cam.translation();
+      const Eigen::Vector3d estimated =
+          step.cameras[1].T_world_cam.translation() - step.cameras[0].T_world_cam.translation();
       const Eigen::Vector3d truth =
           CameraPose(1, t_s).translation() - CameraPose(0, t_s).translation();
       sq_relative += (estimated - truth).squaredNorm();

@@ -52,8 +52,9 @@ std::vector<coslam::KnownMarker> Markers() {
   const double z[3] = {0.9, 1.2, 0.9};
   std::vector<coslam::KnownMarker> out;
   for (int k = 0; k < 3; ++k) {
-    out.push_back({20 + k, 0.4,
-                   sim::MarkerOnWall({x[k], -6.0 + 0.005, z[k]}, Eigen::Vector3d::UnitY())});
+    out.push_back(
+        {20 + k, 0.4,
+         features::UprightMarkerPose({x[k], -6.0 + 0.005, z[k]}, Eigen::Vector3d::UnitY())});
   }
   return out;
 }
@@ -102,7 +103,8 @@ TEST(CoSlamMarkersE2e, MarkersGiveTheMetricWorldFrameOfAMapWithoutStartPoses) {
   const features::AprilTagDetector detector;
   coslam::MarkerWorldFrame frame(markers);
   const int steps = static_cast<int>(kDurationS * kRateHz);
-  std::vector<std::vector<std::optional<SE3d>>> T_map_cam(steps, std::vector<std::optional<SE3d>>(2));
+  std::vector<std::vector<std::optional<SE3d>>> T_map_cam(steps,
+                                                          std::vector<std::optional<SE3d>>(2));
   const char* figure = std::getenv("MAVIS_MARKERS_FIGURE");  // a PNG path, for the docs
   int detections = 0;
   int seen_by[2][3] = {{0, 0, 0}, {0, 0, 0}};

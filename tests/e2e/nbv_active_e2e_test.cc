@@ -42,9 +42,10 @@ TEST(ActiveModelE2e, OnePlanRaisesCoverageAndCompleteness) {
   // The dense model is not identical run to run: iteration 0 of the same (deterministic) flight
   // gave 113.7-132.1 k faces and 66.3-67.0 % completeness at tau in three runs, and still
   // 113.8-124.9 k faces with one Poisson thread, one dense thread or one SfM bundle-adjustment
-  // thread (six runs), so the cause is elsewhere and not found yet. One plan of 8 views added -0.1, +0.9 and +1.4 points at tau in
-  // those three runs (the -0.1 under a loaded machine): within that spread the completeness must
-  // not fall; the gain itself is measured on the full loop (docs/nbv.md).
+  // thread (six runs), so the cause is elsewhere and not found yet. One plan of 8 views added -0.1,
+  // +0.9 and +1.4 points at tau in those three runs (the -0.1 under a loaded machine): within that
+  // spread the completeness must not fall; the gain itself is measured on the full loop
+  // (docs/nbv.md).
   EXPECT_GT(second.observable.completeness_2tau, first.observable.completeness_2tau - 0.01);
   EXPECT_GT(second.observable.completeness_tau, first.observable.completeness_tau - 0.01);
   EXPECT_GT(result.min_distance_to_scene_m, 1.0);

@@ -6,8 +6,8 @@
 
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -70,14 +70,17 @@ TEST(AprilTag, FindsMarkersWithTheirCornersInOrder) {
 
 TEST(AprilTag, DropsAMarkerSeenTwiceAndFindsNothingInNoise) {
   cv::Mat image(480, 640, CV_8UC1, cv::Scalar(120));
-  DrawMarker(3, {Eigen::Vector2d(50, 200), Eigen::Vector2d(150, 200), Eigen::Vector2d(150, 100),
-                 Eigen::Vector2d(50, 100)},
+  DrawMarker(3,
+             {Eigen::Vector2d(50, 200), Eigen::Vector2d(150, 200), Eigen::Vector2d(150, 100),
+              Eigen::Vector2d(50, 100)},
              &image);
-  DrawMarker(3, {Eigen::Vector2d(300, 200), Eigen::Vector2d(400, 200), Eigen::Vector2d(400, 100),
-                 Eigen::Vector2d(300, 100)},
+  DrawMarker(3,
+             {Eigen::Vector2d(300, 200), Eigen::Vector2d(400, 200), Eigen::Vector2d(400, 100),
+              Eigen::Vector2d(300, 100)},
              &image);
-  DrawMarker(5, {Eigen::Vector2d(300, 400), Eigen::Vector2d(400, 400), Eigen::Vector2d(400, 300),
-                 Eigen::Vector2d(300, 300)},
+  DrawMarker(5,
+             {Eigen::Vector2d(300, 400), Eigen::Vector2d(400, 400), Eigen::Vector2d(400, 300),
+              Eigen::Vector2d(300, 300)},
              &image);
   const AprilTagDetector detector;
   const std::vector<AprilTagDetection> found = detector.Detect(image);

@@ -60,14 +60,18 @@ TEST(MarkerFile, BadFilesNameTheirLine) {
       "markers:\n  - {id: 1, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 1, 0]}\n"
       "  - {id: 1, size_m: 0.4, position_world: [0, 1, 1], facing_world: [0, 1, 0]}\n",
       3, "listed twice");
-  expect_error("markers:\n  - {id: 1, size_m: -1, position_world: [0, 0, 1], facing_world: [0, 1, 0]}\n",
-               2, "size_m");
-  expect_error("markers:\n  - {id: 1, size_m: 0.4, position_world: [0, 0], facing_world: [0, 1, 0]}\n",
-               2, "position_world");
-  expect_error("markers:\n  - {id: 1, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 0, 1]}\n",
-               2, "horizontal");
-  expect_error("markers:\n  - {id: 900, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 1, 0]}\n",
-               2, "0..586");
+  expect_error(
+      "markers:\n  - {id: 1, size_m: -1, position_world: [0, 0, 1], facing_world: [0, 1, 0]}\n", 2,
+      "size_m");
+  expect_error(
+      "markers:\n  - {id: 1, size_m: 0.4, position_world: [0, 0], facing_world: [0, 1, 0]}\n", 2,
+      "position_world");
+  expect_error(
+      "markers:\n  - {id: 1, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 0, 1]}\n", 2,
+      "horizontal");
+  expect_error(
+      "markers:\n  - {id: 900, size_m: 0.4, position_world: [0, 0, 1], facing_world: [0, 1, 0]}\n",
+      2, "0..586");
   expect_error("markers:\n  - {id: 1, size: 0.4}\n", 2, "unknown key 'size'");
   expect_error("markers: [\n", 2, "not valid YAML");
   EXPECT_THROW(LoadMarkerFile(testing::TestTempDir() / "none.yaml"), InputError);

@@ -28,9 +28,10 @@
 // point histories and in the bundle-adjustment window) and the points only it observed since the
 // last split move by S_ref_other, the correction of the best-supported camera pair. Then the
 // inlier features that both groups had mapped and the pairs found by 3D proximity + descriptor
-// after the correction are fused: the point with more observations stays, the other's tracks and observations move to it.
-// The regular bundle adjustment then refines the merged window. CoSLAM instead re-estimates the
-// key-camera poses over a graph; one similarity is the first-order version of that.
+// after the correction are fused: the point with more observations stays, the other's tracks and
+// observations move to it. The regular bundle adjustment then refines the merged window. CoSLAM
+// instead re-estimates the key-camera poses over a graph; one similarity is the first-order version
+// of that.
 
 #include <cstdint>
 #include <span>
@@ -74,8 +75,8 @@ struct MapMergeReport {
   std::vector<int> moved_cameras;
   int camera_in_reference = -1;  // the camera pair whose PnP gave the correction
   int camera_in_other = -1;
-  int num_candidates = 0;  // descriptor matches of that pair (2D-3D)
-  int num_inliers = 0;     // of its PnP
+  int num_candidates = 0;   // descriptor matches of that pair (2D-3D)
+  int num_inliers = 0;      // of its PnP
   int num_scale_pairs = 0;  // inliers mapped by both groups (the scale, the fused pairs)
   int num_moved_points = 0;
   int num_fused = 0;            // duplicates removed (inlier pairs + proximity)
@@ -86,7 +87,7 @@ struct MapMergeReport {
   double correction_translation_m = 0.0;  // of the moved cameras' centres, mean
   double correction_rotation_deg = 0.0;
   double correction_scale = 1.0;
-  double pnp_rms_px = 0.0;    // of the PnP inliers
+  double pnp_rms_px = 0.0;  // of the PnP inliers
 };
 
 // Duplicates by proximity: pairs (i of a, j of b) with |a_i - b_j| < radius_m[j] and descriptor

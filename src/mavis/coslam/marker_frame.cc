@@ -1,7 +1,5 @@
 #include "mavis/coslam/marker_frame.h"
 
-#include <set>
-
 #include <fmt/format.h>
 
 #include "mavis/base/errors.h"
@@ -45,9 +43,9 @@ void MarkerWorldFrame::Add(const CameraModel& camera, const SE3d& T_map_cam,
       Eigen::Vector3d ray;
       if (!camera.Unproject(d.corners_px[k], &ray)) continue;
       std::vector<View>& views = views_[{d.id, k}];
-      views.push_back({T_cam_map, ray.head<2>() / ray.z()});
-      if (static_cast<int>(views.size()) > options_.max_views_per_corner) views.erase(views.begin());
-      focal_px_[{d.id, k}] = MeanFocalPx(camera);
+      views.push_back({T_cam_map, ray.head<2>() / ray.z(), MeanFocalPx(camera)});
+      if (static_cast<int>(views.size()) > options_.max_views_per_corner)
+        views.erase(views.begin());
     }
   }
 }
@@ -60,12 +58,14 @@ MarkerFrameResult MarkerWorldFrame::Solve() const {
     const auto [id, k] = key;
     std::vector<SE3d> poses;
     std::vector<Eigen::Vector2d> xn;
+    double focal_sum = 0.0;
     for (const View& v : views) {
       poses.push_back(v.T_cam_map);
       xn.push_back(v.xn);
+      focal_sum += v.focal_px;
     }
     TriangulationOptions to;
-    to.focal_px = focal_px_.at(key);
+    to.focal_px = focal_sum / static_cast<double>(views.size());
     to.min_angle_deg = options_.min_angle_deg;
     to.max_error_px = options_.max_error_px;
     const TriangulatedPoint t = TriangulatePoint(poses, xn, to);

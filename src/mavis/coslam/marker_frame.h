@@ -32,19 +32,19 @@ struct KnownMarker {
 };
 
 struct MarkerFrameOptions {
-  double min_angle_deg = 2.0;   // a corner needs views whose rays differ by this much
-  double max_error_px = 2.0;    // every view's reprojection error of a triangulated corner
-  int min_corners = 8;          // triangulated corners (of two markers or more) to align
+  double min_angle_deg = 2.0;     // a corner needs views whose rays differ by this much
+  double max_error_px = 2.0;      // every view's reprojection error of a triangulated corner
+  int min_corners = 8;            // triangulated corners (of two markers or more) to align
   int max_views_per_corner = 40;  // the most recent ones are kept
-  double max_rms_m = 0.05;      // alignment residual above: rejected (a wrong placement?)
+  double max_rms_m = 0.05;        // alignment residual above: rejected (a wrong placement?)
 
   void Check() const;  // throws InvalidOptions naming the field
 };
 
 struct MarkerFrameResult {
   bool ok = false;
-  std::string reason;  // when !ok
-  Sim3d S_world_map;   // p_world = S_world_map * p_map
+  std::string reason;   // when !ok
+  Sim3d S_world_map;    // p_world = S_world_map * p_map
   int num_markers = 0;  // with all four corners triangulated
   int num_corners = 0;
   double rms_m = 0.0;  // corner residual after the alignment, world metres
@@ -68,11 +68,11 @@ class MarkerWorldFrame {
   struct View {
     SE3d T_cam_map;
     Eigen::Vector2d xn;
+    double focal_px = 1.0;
   };
   std::map<int, KnownMarker> markers_;
   MarkerFrameOptions options_;
   std::map<std::pair<int, int>, std::vector<View>> views_;  // (marker id, corner) -> views
-  std::map<std::pair<int, int>, double> focal_px_;
   int num_unknown_ = 0;
 };
 

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <map>
 
-#include <Eigen/Geometry>
 #include <apriltag/apriltag.h>
 #include <apriltag/common/image_u8.h>
 #include <apriltag/tag36h11.h>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "mavis/base/errors.h"
@@ -29,18 +29,14 @@ std::array<Eigen::Vector3d, 4> AprilTagCorners(double size_m) {
           Eigen::Vector3d(-h, h, 0.0)};
 }
 
-Eigen::Matrix4d UprightMarkerPose(const Eigen::Vector3d& centre_world,
-                                  const Eigen::Vector3d& facing_world) {
+SE3d UprightMarkerPose(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& facing_world) {
   const Eigen::Vector3d horizontal(facing_world.x(), facing_world.y(), 0.0);
   MAVIS_CHECK(horizontal.norm() > 1e-9, "an upright marker needs a horizontal facing direction");
   const Eigen::Vector3d z = horizontal.normalized();
   const Eigen::Vector3d y = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.block<3, 1>(0, 0) = y.cross(z);
-  T.block<3, 1>(0, 1) = y;
-  T.block<3, 1>(0, 2) = z;
-  T.block<3, 1>(0, 3) = centre_world;
-  return T;
+  Eigen::Matrix3d R;
+  R << y.cross(z), y, z;
+  return SE3d(Eigen::Quaterniond(R), centre_world);
 }
 
 struct AprilTagDetector::Impl {

@@ -19,16 +19,18 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "mavis/geometry/se3.h"
+
 namespace mavis::features {
 
 struct AprilTagOptions {
   // libapriltag's quad_decimate: quads are searched at this reduction (faster, fewer far tags);
   // the corners are then refined at full resolution.
   double quad_decimate = 1.0;
-  double quad_sigma = 0.0;        // Gaussian blur before the quad search, pixels
-  int max_hamming = 0;            // bit errors corrected; > 0 accepts more false detections
+  double quad_sigma = 0.0;            // Gaussian blur before the quad search, pixels
+  int max_hamming = 0;                // bit errors corrected; > 0 accepts more false detections
   double min_decision_margin = 25.0;  // libapriltag's decode quality; below: rejected
-  int threads = 1;                // deterministic and cheap enough for 640x480
+  int threads = 1;                    // deterministic and cheap enough for 640x480
 
   void Check() const;  // throws InvalidOptions naming the field
 };
@@ -47,8 +49,7 @@ std::array<Eigen::Vector3d, 4> AprilTagCorners(double size_m);
 // T_world_marker of an upright marker (its y along world +z, z up being the world's convention)
 // centred at centre_world and facing along facing_world (a wall's inward normal; its vertical
 // part is dropped). MAVIS_CHECK: a facing direction with no horizontal part.
-Eigen::Matrix4d UprightMarkerPose(const Eigen::Vector3d& centre_world,
-                                  const Eigen::Vector3d& facing_world);
+SE3d UprightMarkerPose(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& facing_world);
 
 class AprilTagDetector {
  public:

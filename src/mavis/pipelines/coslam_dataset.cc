@@ -238,8 +238,8 @@ void ApplyMarkerFrame(const coslam::MarkerWorldFrame& frame, CoSlamDatasetResult
     }
     if (step.target.valid) {
       coslam::TargetEstimate& t = step.target;
-      for (Eigen::Vector3d* p : {&t.p_world, &t.p_smoothed_world, &t.p_medoid_world,
-                                 &t.p_measured_world}) {
+      for (Eigen::Vector3d* p :
+           {&t.p_world, &t.p_smoothed_world, &t.p_medoid_world, &t.p_measured_world}) {
         *p = S * *p;
       }
       t.v_world = S.scale() * (S.rotation() * t.v_world);
@@ -305,8 +305,9 @@ void ComputeMetrics(const CoSlamDatasetOptions& options, CoSlamDatasetResult* r)
   }
   bool all_known = true;
   for (const CoSlamDatasetCamera& c : r->cameras) all_known = all_known && c.T_world_cam_start;
-  m.metric_map = (m.initialised && all_known && !r->steps.empty() && r->steps.front().initialised) ||
-                 m.markers.applied;
+  m.metric_map =
+      (m.initialised && all_known && !r->steps.empty() && r->steps.front().initialised) ||
+      m.markers.applied;
 
   std::vector<Timestamp> stamps;
   for (const CoSlamDatasetStep& s : r->steps) stamps.push_back(s.t_ns);

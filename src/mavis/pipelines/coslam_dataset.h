@@ -168,7 +168,7 @@ struct DepthStats {
 
 // The markers' world frame (with CoSlamDatasetOptions::markers).
 struct MarkerFrameMetrics {
-  bool used = false;  // markers were given
+  bool used = false;              // markers were given
   std::map<int, int> detections;  // per marker id: images it was found in
   coslam::MarkerFrameResult result;
   bool applied = false;  // poses and map moved into the markers' frame

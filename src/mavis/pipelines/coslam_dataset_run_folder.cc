@@ -204,15 +204,16 @@ std::string FormatCoSlamDatasetSummary(const CoSlamDatasetResult& r) {
   }
   if (m.markers.used) {
     std::vector<std::string> seen;
-    for (const auto& [id, count] : m.markers.detections) seen.push_back(fmt::format("{}: {}", id, count));
-    out << fmt::format("  markers          images per id {{{}}}; {}\n", fmt::join(seen, ", "),
-                       m.markers.result.ok
-                           ? fmt::format("world frame from {} markers ({} corners), scale {:.4f}, "
-                                         "corner RMS {:.4f} m",
-                                         m.markers.result.num_markers, m.markers.result.num_corners,
-                                         m.markers.result.S_world_map.scale(),
-                                         m.markers.result.rms_m)
-                           : "no world frame: " + m.markers.result.reason);
+    for (const auto& [id, count] : m.markers.detections)
+      seen.push_back(fmt::format("{}: {}", id, count));
+    out << fmt::format(
+        "  markers          images per id {{{}}}; {}\n", fmt::join(seen, ", "),
+        m.markers.result.ok
+            ? fmt::format("world frame from {} markers ({} corners), scale {:.4f}, "
+                          "corner RMS {:.4f} m",
+                          m.markers.result.num_markers, m.markers.result.num_corners,
+                          m.markers.result.S_world_map.scale(), m.markers.result.rms_m)
+            : "no world frame: " + m.markers.result.reason);
   }
   for (std::size_t c = 0; c < m.cameras.size(); ++c) {
     const CoSlamCameraMetrics& cm = m.cameras[c];

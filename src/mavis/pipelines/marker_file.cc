@@ -9,6 +9,7 @@
 #include "mavis/base/errors.h"
 #include "mavis/features/april_tag.h"
 #include "mavis/pipelines/internal/section_reader.h"
+#include "mavis/sim/scene_builder.h"
 
 namespace mavis::pipelines {
 
@@ -32,13 +33,15 @@ std::vector<coslam::KnownMarker> LoadMarkerFile(const std::filesystem::path& pat
   std::vector<coslam::KnownMarker> out;
   std::set<int> ids;
   for (const YAML::Node& m : list) {
-    r.CheckMap(m, "a marker", {"id", "size_m", "position_world", "facing_world", "rotation_rpy_deg"});
+    r.CheckMap(m, "a marker",
+               {"id", "size_m", "position_world", "facing_world", "rotation_rpy_deg"});
     if (!m["id"] || !m["size_m"] || !m["position_world"]) {
       r.Fail(m, "a marker needs id, size_m and position_world");
     }
     coslam::KnownMarker k;
     k.id = r.Int(m, "id", -1);
-    if (k.id < 0 || k.id > 586) r.Fail(m["id"], fmt::format("id {}: tag36h11 has ids 0..586", k.id));
+    if (k.id < 0 || k.id > 586)
+      r.Fail(m["id"], fmt::format("id {}: tag36h11 has ids 0..586", k.id));
     if (!ids.insert(k.id).second) r.Fail(m["id"], fmt::format("marker {} is listed twice", k.id));
     k.size_m = r.Positive(m, "size_m", 0.0);
     const Eigen::Vector3d position = r.Vector(m["position_world"], "position_world", 3);
@@ -50,16 +53,11 @@ std::vector<coslam::KnownMarker> LoadMarkerFile(const std::filesystem::path& pat
       if (std::hypot(f.x(), f.y()) < 1e-6) {
         r.Fail(m["facing_world"], "facing_world must have a horizontal part");
       }
-      const Eigen::Matrix4d T = features::UprightMarkerPose(position, f);
-      k.T_world_marker =
-          SE3d(Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), T.block<3, 1>(0, 3));
+      k.T_world_marker = features::UprightMarkerPose(position, f);
     } else {
       const Eigen::Vector3d deg = r.Vector(m["rotation_rpy_deg"], "rotation_rpy_deg", 3);
       const Eigen::Vector3d a = deg * M_PI / 180.0;
-      const Eigen::Quaterniond q = Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) *
-                                   Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
-                                   Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX());
-      k.T_world_marker = SE3d(q, position);
+      k.T_world_marker = sim::PoseFromRpy(position, a.x(), a.y(), a.z());
     }
     out.push_back(k);
   }

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "mavis/features/april_tag.h"
 #include "mavis/sim/flatness.h"
 #include "mavis/sim/internal/scenario_yaml_parts.h"
 #include "mavis/sim/scenario.h"
@@ -29,7 +30,8 @@ std::vector<MarkerPlacement> ParseMarkers(const YamlReader& r, const YAML::Node&
     r.CheckMap(m, "a marker", {"id", "size_m", "position_world", "facing_world"});
     MarkerPlacement p;
     p.id = r.Int(m, "id", -1);
-    if (p.id < 0 || p.id > 586) r.Fail(m, fmt::format("marker id {}: tag36h11 has ids 0..586", p.id));
+    if (p.id < 0 || p.id > 586)
+      r.Fail(m, fmt::format("marker id {}: tag36h11 has ids 0..586", p.id));
     for (const MarkerPlacement& q : out) {
       if (q.id == p.id) r.Fail(m, fmt::format("marker {} is listed twice", p.id));
     }
@@ -40,7 +42,7 @@ std::vector<MarkerPlacement> ParseMarkers(const YamlReader& r, const YAML::Node&
     if (std::hypot(facing.x(), facing.y()) < 1e-6) {
       r.Fail(m, "a marker needs facing_world with a horizontal part (the wall's inward normal)");
     }
-    p.T_world_marker = MarkerOnWall(position, facing);
+    p.T_world_marker = features::UprightMarkerPose(position, facing);
     out.push_back(p);
   }
   return out;

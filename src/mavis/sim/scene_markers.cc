@@ -24,9 +24,4 @@ int AddAprilTagPlate(SceneBuilder* builder, const MarkerPlacement& marker) {
                           material, marker.T_world_marker);
 }
 
-SE3d MarkerOnWall(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& inward_normal) {
-  const Eigen::Matrix4d T = features::UprightMarkerPose(centre_world, inward_normal);
-  return SE3d(Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), T.block<3, 1>(0, 3));
-}
-
 }  // namespace mavis::sim

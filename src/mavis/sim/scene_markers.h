@@ -21,7 +21,4 @@ struct MarkerPlacement {
 // Adds texture, material and mesh "marker<id>"; returns the mesh index.
 int AddAprilTagPlate(SceneBuilder* builder, const MarkerPlacement& marker);
 
-// The marker frame of an upright plate on a wall (features::UprightMarkerPose).
-SE3d MarkerOnWall(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& inward_normal);
-
 }  // namespace mavis::sim

@@ -9,8 +9,8 @@
 #include <fmt/format.h>
 
 #include "mavis/coslam/epipolar_matcher.h"
-#include "mavis/coslam/metric_alignment.h"
 #include "mavis/coslam/internal/system_state.h"
+#include "mavis/coslam/metric_alignment.h"
 #include "mavis/features/matcher.h"
 #include "mavis/geometry/essential.h"
 #include "mavis/geometry/triangulation.h"
@@ -104,8 +104,8 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     T_map_b = *cb.known_pose;
     baseline = (T_map_a.translation() - T_map_b.translation()).norm();
     if (baseline < 1e-3) {
-      *reason = fmt::format("the known start poses of cameras {} and {} are {:.4f} m apart",
-                            best.a, best.b, baseline);
+      *reason = fmt::format("the known start poses of cameras {} and {} are {:.4f} m apart", best.a,
+                            best.b, baseline);
       return false;
     }
     pairs = match_along_epipolar_lines(T_map_a, T_map_b);

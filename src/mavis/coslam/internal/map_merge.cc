@@ -119,8 +119,8 @@ double HullRatio(const std::vector<Eigen::Vector2d>& uv, const CameraModel& mode
 }
 
 bool InImage(const CameraModel& model, const Eigen::Vector3d& p_cam, Eigen::Vector2d* uv) {
-  return model.Project(p_cam, uv) && uv->x() >= 0.0 && uv->y() >= 0.0 &&
-         uv->x() < model.width() && uv->y() < model.height();
+  return model.Project(p_cam, uv) && uv->x() >= 0.0 && uv->y() >= 0.0 && uv->x() < model.width() &&
+         uv->y() < model.height();
 }
 
 void MovePose(const Sim3d& S, SE3d* T) { *T = S.TransformPose(*T); }
@@ -182,7 +182,8 @@ CrossGroupEvidence MapMerger::Match(const SystemState& s, int camera_a, int came
   }
   e.num_candidates = static_cast<int>(rows.size());
   if (e.num_candidates < options_.min_inliers) {
-    e.reason = fmt::format("{} descriptor matches, need {}", e.num_candidates, options_.min_inliers);
+    e.reason =
+        fmt::format("{} descriptor matches, need {}", e.num_candidates, options_.min_inliers);
     return e;
   }
   PnpOptions pnp;
@@ -235,8 +236,8 @@ CrossGroupEvidence MapMerger::Match(const SystemState& s, int camera_a, int came
       seen_in_b.push_back(uv);
     }
   }
-  e.area_ratio = std::min(HullRatio(seen_in_a, *s.cameras[camera_a].model),
-                          HullRatio(seen_in_b, *cb.model));
+  e.area_ratio =
+      std::min(HullRatio(seen_in_a, *s.cameras[camera_a].model), HullRatio(seen_in_b, *cb.model));
   return e;
 }
 
@@ -378,7 +379,8 @@ MapMergeReport MapMerger::Merge(SystemState* s, const std::vector<int>& referenc
     report.reason = best.reason;
   }
 
-  // Fusion: the inlier features both groups had mapped, then the closest pairs left after the correction.
+  // Fusion: the inlier features both groups had mapped, then the closest pairs left after the
+  // correction.
   std::set<PointId> gone;
   const auto fuse = [&](PointId ref_point, PointId other_point) {
     if (gone.contains(ref_point) || gone.contains(other_point)) return false;

@@ -25,7 +25,7 @@ struct CrossGroupEvidence {
   std::string reason;  // when not ok
   Sim3d S_a_b;         // a's group frame from b's
   int num_inliers = 0;
-  double rms_px = 0.0;  // of the inliers
+  double rms_px = 0.0;                             // of the inliers
   std::vector<std::pair<PointId, PointId>> pairs;  // inliers that b's group mapped too (a, b)
   double area_ratio = 0.0;                         // hull of the inlier pixels, smaller side
 };
