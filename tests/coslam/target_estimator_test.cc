@@ -32,8 +32,9 @@ TEST(TargetEstimator, FollowsConstantVelocityAndGatesFarPoints) {
     for (int i = 0; i < 12; ++i) points.push_back(centre + rng.Gaussian3(0.05));
     points.push_back(centre + Eigen::Vector3d(3, 0, 0));  // far: must be rejected
     last = estimator.Update(1'000'000'000 + FromSeconds(t), points);
-    ASSERT_TRUE(last.valid);
-    if (k > 0) {
+    // Reported from the confirming measurement on; gated from the step after it.
+    ASSERT_EQ(last.valid, k + 1 >= o.confirm_measurements) << k;
+    if (k >= o.confirm_measurements) {
       ASSERT_EQ(last.rejected_indices.size(), 1u) << k;
       EXPECT_EQ(last.rejected_indices[0], 12);
     }
@@ -84,7 +85,7 @@ TEST(TargetEstimator, CylinderFitRemovesTheSurfaceBias) {
     const Timestamp t = 1'000'000'000 + k * 100'000'000LL;
     const TargetEstimate ea = a.Update(t, points);
     const TargetEstimate eb = b.Update(t, points, viewpoints);
-    ASSERT_TRUE(eb.measured) << k;
+    ASSERT_EQ(eb.measured, k + 1 >= fitted.confirm_measurements) << k;
     sum_plain += (ea.p_medoid_world - axis).head<2>().squaredNorm();
     sum_fitted += (eb.p_measured_world - axis).head<2>().squaredNorm();
   }
@@ -120,6 +121,37 @@ TEST(TargetEstimator, InnovationGateHoldsAJumpThenRestarts) {
   const TargetEstimate e = estimator.Update(t, cloud({1.0, 0, 0.5}));
   EXPECT_TRUE(e.measured);
   EXPECT_LT((e.p_world - Eigen::Vector3d(1.0, 0, 0.5)).head<2>().norm(), 0.05);
+}
+
+// Wrong inter-camera matches can be certain dynamic points for a step or two: a cluster of
+// them must not start an estimate. A cluster that stays does, after confirm_measurements steps.
+TEST(TargetEstimator, AShortLivedClusterStartsNoEstimate) {
+  TargetEstimatorOptions o;
+  o.min_points = 3;
+  o.confirm_measurements = 3;
+  TargetEstimator estimator(o);
+  Rng rng(7);
+  const auto cloud = [&](const Eigen::Vector3d& c) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 4; ++i) points.push_back(c + rng.Gaussian3(0.02));
+    return points;
+  };
+  Timestamp t = 1'000'000'000;
+  // Two steps of a ghost, a step without points, two steps of another ghost 3 m away.
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({2, 0, 1})).valid);
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({2, 0, 1})).valid);
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, {}).valid);
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({-1, 0, 1})).valid);
+  // A jump beyond gate_m breaks the sequence too.
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({-1, 0, 1})).valid);
+  EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({1.5, 2, 1})).valid);
+  // Three steps in a row, together: reported on the third.
+  const TargetEstimate e = estimator.Update(t += 50'000'000, cloud({1.5, 2, 1}));
+  EXPECT_FALSE(e.valid);
+  const TargetEstimate f = estimator.Update(t += 50'000'000, cloud({1.5, 2, 1}));
+  EXPECT_TRUE(f.valid);
+  EXPECT_TRUE(f.measured);
+  EXPECT_LT((f.p_world - Eigen::Vector3d(1.5, 2, 1)).norm(), 0.05);
 }
 
 TEST(TargetEstimator, RejectsTimeGoingBack) {

@@ -203,8 +203,8 @@ TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndMergeWhenTheyMeetAgain) {
   EXPECT_LT(r.events.front().t_s, 8.0);
   const int steps = static_cast<int>(kDurationS * kRateHz);
   for (int c = 0; c < 2; ++c) EXPECT_EQ(r.tracked[c], steps) << "camera " << c;
-  // They merge once both see the corner they reach from both sides (17.6 s measured: camera 1
-  // placed by PnP on 23 of camera 0's points, corrected by 0.21 m and 3.5 deg) and stay merged.
+  // They merge once both see the corner they reach from both sides (16.6 s measured: camera 1
+  // placed by PnP on 14 of camera 0's points, corrected by 0.21 m and 2.1 deg) and stay merged.
   ASSERT_EQ(r.events.size(), 2u);
   EXPECT_EQ(r.events[1].kind, coslam::GroupEvent::Kind::kMerge);
   EXPECT_GT(r.merge_t_s, 14.0);
@@ -214,7 +214,8 @@ TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndMergeWhenTheyMeetAgain) {
 
   // The same flight without the map merge (the groups stay apart), errors over the same window:
   // the merge puts the cameras back where they are relative to each other (a shared map), and
-  // each camera's error against the truth is no worse.
+  // each camera's error against the truth is no worse (measured: camera-to-camera 0.013 against
+  // 0.204 m, ATE 0.038 / 0.050 against 0.037 / 0.180 m).
   const RunResult apart = RunScenario(
       false, r.merge_t_s, csv_dir ? std::string(csv_dir) + "/groups_without_merge.csv" : "");
   Print("without the map merge", apart);

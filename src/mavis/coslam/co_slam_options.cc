@@ -38,8 +38,13 @@ void CoSlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(max_sigma_depth_ratio, 0.0);
   MAVIS_CHECK_OPTION_GE(ba_interval, 0);
   MAVIS_CHECK_OPTION_GE(ba_window, 2);
+  MAVIS_CHECK_OPTION_GE(ba_keyframes, 0);
+  MAVIS_CHECK_OPTION_GE(ba_fixed_keyframes, 1);
+  MAVIS_CHECK_OPTION_GT(keyframe_min_baseline_ratio, 0.0);
+  MAVIS_CHECK_OPTION_GT(keyframe_min_rotation_deg, 0.0);
   MAVIS_CHECK_OPTION_GE(ba_max_iterations, 1);
   MAVIS_CHECK_OPTION_GT(ba_huber_px, 0.0);
+  MAVIS_CHECK_OPTION_GE(ba_outlier_px, 0.0);
   MAVIS_CHECK_OPTION_GE(ba_apply_after_frames, 1);
   if (ba_interval > 0) MAVIS_CHECK_OPTION_LE(ba_apply_after_frames, ba_interval);
   MAVIS_CHECK_OPTION_GE(inter_camera_min_static, 0);

@@ -29,7 +29,10 @@ struct CoSlamOptions {
   bool init_trust_known_relative_pose = false;
 
   // Per-camera tracking.
-  double pose_pixel_variance = 10.0;     // CoSLAM PIXEL_ERR_VAR, px^2
+  // CoSLAM's PIXEL_ERR_VAR is 10 px^2: its Huber loss and gate then let 3-6 px errors (a KLT
+  // track that slid along a brick edge) pull the pose. mavis: 2 px^2 (sigma 1.4 px), measured
+  // on the rendered arena pair (docs/coslam.md, "Recorded datasets").
+  double pose_pixel_variance = 2.0;      // px^2
   double pose_gate = 2.0;                // Mahalanobis gate (x after_merge_gate_factor after merge)
   double after_merge_gate_factor = 3.0;  // 2 -> 6, as CoSLAM
   int after_merge_frames = 60;
@@ -76,11 +79,23 @@ struct CoSlamOptions {
   CameraGroupingOptions grouping{};
 
   // Bundle adjustment every ba_interval frames over the last ba_window frames of every tracking
-  // camera; the oldest frame of the window is held fixed.
+  // camera and the last ba_keyframes keyframes before them; the oldest ba_fixed_keyframes
+  // records of the window are held fixed (the oldest frame when there is no keyframe yet). A
+  // keyframe is a step at which a posed camera has moved keyframe_min_baseline_ratio of its
+  // points' median depth, or turned keyframe_min_rotation_deg, since the last keyframe (mavis
+  // addition: CoSLAM's window is recent frames only; holding the older, wider-baseline views
+  // fixed is what keeps the map's scale from drifting, docs/coslam.md).
   int ba_interval = 10;  // 0: off
   int ba_window = 20;
+  int ba_keyframes = 10;  // 0: recent frames only
+  int ba_fixed_keyframes = 2;
+  double keyframe_min_baseline_ratio = 0.05;
+  double keyframe_min_rotation_deg = 5.0;
   int ba_max_iterations = 15;
   double ba_huber_px = 2.0;
+  // Observations left above this by a solve are removed and the window solved again (mavis
+  // addition; 0: off).
+  double ba_outlier_px = 3.0;
   // true: the step that starts a bundle adjustment copies the window and a worker thread solves
   // it while the next steps run; the correction is applied at the start of the step
   // ba_apply_after_frames later (that step waits for the solve if it has not finished), to the

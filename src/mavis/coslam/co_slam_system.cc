@@ -261,6 +261,7 @@ CoSlamStep CoSlamSystem::ProcessFeatures(Timestamp t_ns, std::span<const CameraF
     s.initialised = internal::TryInitialise(&s, &reason);
     step.timings.initialise_ms = MsSince(t0);
     if (!s.initialised) step.reason = reason;
+    if (s.initialised) s.initial_frame = s.frame;
     if (s.initialised && s.options.grouping.max_distance_ratio > 0.0) {
       // CoSLAM's m_initCamTranslation: the mean distance of the initialised cameras.
       double sum = 0.0;
@@ -326,8 +327,7 @@ CoSlamStep CoSlamSystem::ProcessFeatures(Timestamp t_ns, std::span<const CameraF
       }
       rec.observations.push_back(std::move(obs));
     }
-    s.records.push_back(std::move(rec));
-    while (static_cast<int>(s.records.size()) > s.options.ba_window) s.records.pop_front();
+    internal::AddFrameRecord(&s, std::move(rec));
     if (s.options.ba_interval > 0 && s.frame % s.options.ba_interval == 0) {
       t0 = Clock::now();
       const std::optional<BundleReport> ba = internal::RunBundleAdjustment(&s);

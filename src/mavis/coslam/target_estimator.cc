@@ -22,6 +22,7 @@ void TargetEstimatorOptions::Check() const {
   MAVIS_CHECK_OPTION_GT(circle_huber_m, 0.0);
   MAVIS_CHECK_OPTION_GE(innovation_gate, 0.0);
   MAVIS_CHECK_OPTION_GE(max_gate_rejections, 1);
+  MAVIS_CHECK_OPTION_GE(confirm_measurements, 1);
 }
 
 int MedoidIndex(std::span<const Eigen::Vector3d> points) {
@@ -115,6 +116,7 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
     t_state_ns_ = t_ns;
   }
 
+  bool pushed_tentative = false;
   // Gate against the predicted position (the previous estimate moved on by the velocity).
   std::vector<Eigen::Vector3d> kept, kept_viewpoints;
   kept.reserve(points.size());
@@ -149,6 +151,7 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
     out.p_measured_world = medoid;
     const double r = options_.measurement_sigma_m * options_.measurement_sigma_m;
     bool accept = true;
+    bool restarted = false;
     if (has_state_ && options_.innovation_gate > 0.0) {
       double d2 = 0.0;
       for (int a = 0; a < 2; ++a) {
@@ -159,10 +162,22 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
         accept = false;
         out.gated = true;
         if (++gate_rejections_ >= options_.max_gate_rejections) {
-          has_state_ = false;  // the filter lost the target: start again from this measurement
+          // The filter lost the target: start again from this measurement (the rejected ones
+          // before it confirm it).
+          has_state_ = false;
           accept = true;
+          restarted = true;
         }
       }
+    }
+    if (accept && !has_state_ && !restarted) {
+      // Confirmation: consecutive measurements that stay together; a break starts over.
+      if (!tentative_.empty() && (medoid - tentative_.back()).norm() > options_.gate_m) {
+        tentative_.clear();
+      }
+      tentative_.push_back(medoid);
+      pushed_tentative = true;
+      if (static_cast<int>(tentative_.size()) < options_.confirm_measurements) accept = false;
     }
     out.measured = accept;
     if (accept) gate_rejections_ = 0;
@@ -190,6 +205,8 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
     if (accept) t_measured_ns_ = t_ns;
   }
 
+  // A step without a measurement breaks the sequence; a confirmed track needs none.
+  if (has_state_ || !pushed_tentative) tentative_.clear();
   out.valid = has_state_;
   if (has_state_) {
     out.p_world = x_.col(0);

@@ -40,6 +40,11 @@ struct TargetEstimatorOptions {
   // Chi-square gate (2 dof, horizontal) on the KF innovation; 0: off.
   double innovation_gate = 0.0;
   int max_gate_rejections = 10;  // consecutive gated measurements before the KF restarts
+  // A new estimate (at the start, or after one was dropped) is reported only once this many
+  // measurements in consecutive steps lay within gate_m of each other (mavis addition: a few
+  // ghost points of wrong inter-camera matches, certain for a step or two, otherwise start a
+  // track where no target is). 1: the first measurement starts it.
+  int confirm_measurements = 3;
 
   void Check() const;  // throws InvalidOptions naming the field
 };
@@ -92,6 +97,8 @@ class TargetEstimator {
   Eigen::Matrix2d P_[3];
   Eigen::Vector3d smoothed_ = Eigen::Vector3d::Zero();
   int gate_rejections_ = 0;
+  // Measurements of a track not confirmed yet (consecutive steps), oldest first.
+  std::vector<Eigen::Vector3d> tentative_;
   TargetEstimate last_;
 };
 

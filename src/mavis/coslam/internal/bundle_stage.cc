@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <future>
 #include <map>
+#include <numbers>
 #include <utility>
 #include <vector>
 
@@ -27,20 +28,78 @@ bool Unproject(const CameraSlot& cam, const Eigen::Vector2d& uv, Eigen::Vector2d
   return true;
 }
 
-// The window: every posed camera of the last ba_window records and the static points seen
-// twice or more in it. *pose_keys gets (record frame, camera) per pose, *point_ids the points.
+// Median depth of the points camera c observes in the record (0: none in front).
+double MedianDepth(const SystemState& s, const FrameRecord& r, int c) {
+  const SE3d T_cam_world = r.T_world_cam[c].inverse();
+  std::vector<double> depths;
+  for (const auto& [id, xn] : r.observations[c]) {
+    auto it = s.points.find(id);
+    if (it == s.points.end()) continue;
+    const double z = (T_cam_world * it->second.estimate.p_world).z();
+    if (z > 0.0) depths.push_back(z);
+  }
+  if (depths.empty()) return 0.0;
+  auto mid = depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2);
+  std::nth_element(depths.begin(), mid, depths.end());
+  return *mid;
+}
+
+// A keyframe: the first record with a pose, or one where a camera posed now was not posed at
+// the last keyframe, has moved keyframe_min_baseline_ratio of its median depth, or has turned
+// keyframe_min_rotation_deg since then.
+bool IsKeyframe(const SystemState& s, const FrameRecord& r) {
+  const CoSlamOptions& o = s.options;
+  const FrameRecord* last = nullptr;
+  for (auto it = s.records.rbegin(); it != s.records.rend(); ++it) {
+    if (it->keyframe) {
+      last = &*it;
+      break;
+    }
+  }
+  bool any_pose = false;
+  for (int c = 0; c < s.num_cameras(); ++c) {
+    if (!r.pose_valid[c]) continue;
+    any_pose = true;
+    if (last == nullptr || !last->pose_valid[c]) return true;
+    const SE3d delta = last->T_world_cam[c].inverse() * r.T_world_cam[c];
+    if (delta.rotation().angle() >= o.keyframe_min_rotation_deg * std::numbers::pi / 180.0)
+      return true;
+    const double depth = MedianDepth(s, r, c);
+    if (depth > 0.0 && delta.translation().norm() >= o.keyframe_min_baseline_ratio * depth) {
+      return true;
+    }
+  }
+  return any_pose && last == nullptr;
+}
+
+// The window: every posed camera of the records and the static points seen twice or more in
+// them. *pose_keys gets (record frame, camera) per pose, *point_ids the points.
 bool BuildWindow(const SystemState& s, BundleProblem* problem,
                  std::vector<std::pair<std::int64_t, int>>* pose_keys,
                  std::vector<PointId>* point_ids) {
   const CoSlamOptions& o = s.options;
-  if (static_cast<int>(s.records.size()) < 2) return false;
-  const int first = std::max(0, static_cast<int>(s.records.size()) - o.ba_window);
-  // The oldest step of the window holds the gauge; one posed camera there does not fix the
-  // scale, so then the next step is held too.
-  int num_fixed_records = 1;
+  const int n = static_cast<int>(s.records.size());
+  if (n < 2) return false;
+  const int first = 0;
+  // The oldest records hold the gauge: the older keyframes when the window has any, else the
+  // oldest step; one posed camera in the oldest record does not fix the scale, so then one more
+  // record is held.
+  int num_fixed_records = n > o.ba_window ? std::min(o.ba_fixed_keyframes, n - o.ba_window) : 1;
   {
     const FrameRecord& r0 = s.records[first];
-    if (std::count(r0.pose_valid.begin(), r0.pose_valid.end(), 1) < 2) num_fixed_records = 2;
+    if (std::count(r0.pose_valid.begin(), r0.pose_valid.end(), 1) < 2) ++num_fixed_records;
+  }
+  num_fixed_records = std::min(num_fixed_records, n - 1);
+  // The initial step's relative pose came from two views (an essential matrix over the small
+  // overlap the cameras start with): while it is the oldest record, only its first camera is
+  // held, the others keep their centres (a prior) and turn freely, so that the later views can
+  // correct it; the centres keep the known start poses' scale.
+  const bool free_initial_rotations =
+      s.records[first].frame == s.initial_frame && !s.initial_relative_pose_known;
+  if (free_initial_rotations) num_fixed_records = 1;
+  int first_posed_camera = -1;
+  for (int c = 0; c < s.num_cameras() && first_posed_camera < 0; ++c) {
+    if (s.records[first].pose_valid[c]) first_posed_camera = c;
   }
   std::map<PointId, int> point_index;
   std::map<PointId, int> observation_count;
@@ -56,7 +115,16 @@ bool BuildWindow(const SystemState& s, BundleProblem* problem,
       const int pi = static_cast<int>(problem->T_cam_world.size());
       pose_keys->emplace_back(r.frame, c);
       problem->T_cam_world.push_back(r.T_world_cam[c].inverse());
-      problem->pose_fixed.push_back(ri - first < num_fixed_records ? 1 : 0);
+      if (free_initial_rotations && ri == first && c != first_posed_camera) {
+        problem->pose_fixed.push_back(0);
+        const double spread =
+            (r.T_world_cam[c].translation() - r.T_world_cam[first_posed_camera].translation())
+                .norm();
+        problem->pose_priors.push_back(
+            {pi, problem->T_cam_world.back(), 1e-3 * std::max(spread, 1e-6), 1.0});
+      } else {
+        problem->pose_fixed.push_back(ri - first < num_fixed_records ? 1 : 0);
+      }
       for (const auto& [id, xn] : r.observations[c]) {
         auto found = s.points.find(id);
         if (found == s.points.end() || found->second.machine.state() != MapPointState::kStatic) {
@@ -84,6 +152,37 @@ BundleOptions SolverOptions(const SystemState& s) {
   return bo;
 }
 
+// The solve, then, with ba_outlier_px > 0, the same solve again without the observations the
+// first one left above ba_outlier_px (a KLT track that slid along an edge, a corner at an
+// occlusion boundary: under the Huber loss they still pull). *outliers gets the indices, into
+// the input's observations, of those removed; the report is the second solve's.
+BundleReport SolveWindow(BundleProblem* problem, const BundleOptions& bo, double outlier_px,
+                         std::vector<int>* outliers) {
+  outliers->clear();
+  BundleReport report = AdjustBundle(problem, bo);
+  if (!report.success || outlier_px <= 0.0) return report;
+  std::vector<BundleObservation> kept;
+  kept.reserve(problem->observations.size());
+  for (std::size_t k = 0; k < problem->observations.size(); ++k) {
+    if (report.errors_px[k] > outlier_px) {
+      outliers->push_back(static_cast<int>(k));
+    } else {
+      kept.push_back(problem->observations[k]);
+    }
+  }
+  if (outliers->empty()) return report;
+  std::vector<BundleObservation> all = std::move(problem->observations);
+  problem->observations = std::move(kept);
+  BundleReport second = AdjustBundle(problem, bo);
+  problem->observations = std::move(all);
+  if (!second.success) {
+    outliers->clear();
+    return report;
+  }
+  second.initial_rms_px = report.initial_rms_px;
+  return second;
+}
+
 FrameRecord* FindRecord(SystemState* s, std::int64_t frame) {
   for (FrameRecord& r : s->records) {
     if (r.frame == frame) return &r;
@@ -91,51 +190,158 @@ FrameRecord* FindRecord(SystemState* s, std::int64_t frame) {
   return nullptr;
 }
 
-// Waits for the pending solve and applies it to the state as it is now. The window's records
-// take the solved poses. Every camera's later poses (the records after the copy, its current
-// and previous pose) were tracked against the uncorrected map: they move with the correction of
-// the camera's newest pose in the window (T_new = D T_old, D = T_solved T_copied^-1), as a
-// synchronous solve would have moved them before they were tracked. A point moves by its
-// solved change (p_solved - p_copied), so that what the pose stage's refinement added since
-// the copy stays; points erased or no longer static since are left alone.
-void ApplyPending(SystemState* s) {
-  PendingBundle job = std::move(*s->pending_bundle);
-  s->pending_bundle.reset();
-  auto [report, problem] = job.result.get();
-  s->applied_bundle = report;
-  if (!report.success) return;
-  const int n = s->num_cameras();
-  std::vector<std::int64_t> newest(n, -1);
-  std::vector<SE3d> correction(n);
-  for (std::size_t k = 0; k < job.pose_keys.size(); ++k) {
-    const auto [frame, c] = job.pose_keys[k];
-    const SE3d T_world_cam = problem.T_cam_world[k].inverse();
-    if (FrameRecord* r = FindRecord(s, frame)) r->T_world_cam[c] = T_world_cam;
-    if (frame > newest[c]) {
-      newest[c] = frame;
-      correction[c] = T_world_cam * job.T_world_cam_before[k].inverse();
+// Drops the outlier observations of a solve from the records, so that later windows do not
+// see them again. A point that is an outlier in half or more of its observations is erased (a
+// wrong association, or a point on something that moves); a camera's track whose newest
+// observation (at frame `newest`, the window's last) is an outlier lets go of its point (a KLT
+// track that slid off it).
+void RemoveObservations(SystemState* s, const BundleProblem& problem,
+                        const std::vector<std::pair<std::int64_t, int>>& pose_keys,
+                        const std::vector<PointId>& point_ids, const std::vector<int>& outliers,
+                        std::int64_t newest) {
+  if (outliers.empty()) return;
+  std::vector<int> total(point_ids.size(), 0), bad(point_ids.size(), 0);
+  for (const BundleObservation& ob : problem.observations) ++total[ob.point_index];
+  for (int k : outliers) {
+    const BundleObservation& ob = problem.observations[k];
+    ++bad[ob.point_index];
+    const auto [frame, c] = pose_keys[ob.pose_index];
+    const PointId id = point_ids[ob.point_index];
+    if (FrameRecord* r = FindRecord(s, frame)) {
+      auto& obs = r->observations[c];
+      obs.erase(
+          std::remove_if(obs.begin(), obs.end(), [&](const auto& o) { return o.first == id; }),
+          obs.end());
+    }
+    if (frame == newest) {
+      for (auto& [track_id, track] : s->cameras[c].tracks) {
+        if (track.point == id && track.feature_index >= 0) track.point = kInvalidPointId;
+      }
     }
   }
-  for (FrameRecord& r : s->records) {
-    if (r.frame <= job.start_frame) continue;
-    for (int c = 0; c < n; ++c) {
-      if (newest[c] >= 0 && r.pose_valid[c]) r.T_world_cam[c] = correction[c] * r.T_world_cam[c];
+  bool erased = false;
+  for (std::size_t i = 0; i < point_ids.size(); ++i) {
+    if (bad[i] > 0 && 2 * bad[i] >= total[i] && s->points.contains(point_ids[i])) {
+      s->points.erase(point_ids[i]);
+      erased = true;
     }
   }
-  for (int c = 0; c < n; ++c) {
-    if (newest[c] < 0) continue;
-    CameraSlot& cam = s->cameras[c];
-    cam.T_world_cam = correction[c] * cam.T_world_cam;
-    if (cam.has_previous) cam.T_world_cam_previous = correction[c] * cam.T_world_cam_previous;
-  }
-  for (std::size_t k = 0; k < job.point_ids.size(); ++k) {
-    MapPoint* p = s->FindPoint(job.point_ids[k]);
-    if (p == nullptr || p->machine.state() != MapPointState::kStatic) continue;
-    p->estimate.p_world += problem.points_world[k] - job.p_world_before[k];
+  if (erased) s->DropDanglingAssociations();
+}
+
+// Poses of the window's (frame, camera) as solved, and per camera the correction of its newest
+// pose there (T_new = D T_old).
+struct Solution {
+  std::map<std::pair<std::int64_t, int>, SE3d> T_world_cam;
+  std::vector<std::int64_t> newest;
+  std::vector<SE3d> correction;
+};
+
+// An observation history's poses follow the solve: those of the window take the solved pose,
+// later ones (tracked since the copy, on a worker's solve) move with their camera's correction.
+// The dynamic-point check and the triangulations read these poses: left as they were, a
+// camera's history would jump at every bundle adjustment and its static points would fail the
+// epipolar test.
+void MoveHistory(const Solution& sol, std::int64_t start_frame,
+                 std::deque<TrackObservation>* history) {
+  for (TrackObservation& obs : *history) {
+    auto it = sol.T_world_cam.find({obs.frame, obs.camera_index});
+    if (it != sol.T_world_cam.end()) {
+      obs.T_world_cam = it->second;
+    } else if (obs.frame > start_frame && sol.newest[obs.camera_index] >= 0) {
+      obs.T_world_cam = sol.correction[obs.camera_index] * obs.T_world_cam;
+    }
   }
 }
 
+// Applies a solve of the window copied at step start_frame to the state as it is now. The
+// window's records take the solved poses. Every camera's later poses (the records after the
+// copy, its current and previous pose) were tracked against the uncorrected map: they move with
+// the correction of the camera's newest pose in the window, as a solve within the step would
+// have moved them before they were tracked. A point moves by its solved change (p_solved -
+// p_copied), so that what the pose stage's refinement added since the copy stays; points erased
+// or no longer static since are left alone. Synchronously start_frame is the current step and
+// this is the plain update.
+void ApplySolution(SystemState* s, const BundleProblem& problem,
+                   const std::vector<std::pair<std::int64_t, int>>& pose_keys,
+                   const std::vector<SE3d>& T_world_cam_before,
+                   const std::vector<PointId>& point_ids,
+                   const std::vector<Eigen::Vector3d>& p_world_before, std::int64_t start_frame) {
+  const int n = s->num_cameras();
+  Solution sol;
+  sol.newest.assign(n, -1);
+  sol.correction.resize(n);
+  for (std::size_t k = 0; k < pose_keys.size(); ++k) {
+    const auto [frame, c] = pose_keys[k];
+    const SE3d T_world_cam = problem.T_cam_world[k].inverse();
+    sol.T_world_cam[pose_keys[k]] = T_world_cam;
+    if (FrameRecord* r = FindRecord(s, frame)) r->T_world_cam[c] = T_world_cam;
+    if (frame > sol.newest[c]) {
+      sol.newest[c] = frame;
+      sol.correction[c] = T_world_cam * T_world_cam_before[k].inverse();
+    }
+  }
+  for (FrameRecord& r : s->records) {
+    if (r.frame <= start_frame) continue;
+    for (int c = 0; c < n; ++c) {
+      if (sol.newest[c] >= 0 && r.pose_valid[c]) {
+        r.T_world_cam[c] = sol.correction[c] * r.T_world_cam[c];
+      }
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    CameraSlot& cam = s->cameras[c];
+    for (auto& [track_id, track] : cam.tracks) MoveHistory(sol, start_frame, &track.history);
+    if (sol.newest[c] < 0) continue;
+    cam.T_world_cam = sol.correction[c] * cam.T_world_cam;
+    if (cam.has_previous) cam.T_world_cam_previous = sol.correction[c] * cam.T_world_cam_previous;
+  }
+  for (auto& [id, p] : s->points) MoveHistory(sol, start_frame, &p.history);
+  for (std::size_t k = 0; k < point_ids.size(); ++k) {
+    MapPoint* p = s->FindPoint(point_ids[k]);
+    if (p == nullptr || p->machine.state() != MapPointState::kStatic) continue;
+    p->estimate.p_world += problem.points_world[k] - p_world_before[k];
+  }
+}
+
+// Waits for the pending solve and applies it to the state as it is now.
+void ApplyPending(SystemState* s) {
+  PendingBundle job = std::move(*s->pending_bundle);
+  s->pending_bundle.reset();
+  auto [report, problem, outliers] = job.result.get();
+  s->applied_bundle = report;
+  if (!report.success) return;
+  ApplySolution(s, problem, job.pose_keys, job.T_world_cam_before, job.point_ids,
+                job.p_world_before, job.start_frame);
+  RemoveObservations(s, problem, job.pose_keys, job.point_ids, outliers, job.start_frame);
+}
+
 }  // namespace
+
+void AddFrameRecord(SystemState* s, FrameRecord record) {
+  const CoSlamOptions& o = s->options;
+  record.keyframe = o.ba_keyframes > 0 && IsKeyframe(*s, record);
+  s->records.push_back(std::move(record));
+  const int n = static_cast<int>(s->records.size());
+  if (n <= o.ba_window) return;
+  // Before the recent window: keyframes only, the newest ba_keyframes of them.
+  std::deque<FrameRecord> kept;
+  int older_keyframes = 0;
+  for (int i = 0; i < n - o.ba_window; ++i) older_keyframes += s->records[i].keyframe ? 1 : 0;
+  int skip = std::max(0, older_keyframes - o.ba_keyframes);
+  for (int i = 0; i < n; ++i) {
+    FrameRecord& r = s->records[i];
+    if (i < n - o.ba_window) {
+      if (!r.keyframe) continue;
+      if (skip > 0) {
+        --skip;
+        continue;
+      }
+    }
+    kept.push_back(std::move(r));
+  }
+  s->records = std::move(kept);
+}
 
 void ApplyPendingBundleAdjustment(SystemState* s) {
   if (s->pending_bundle && s->frame >= s->pending_bundle->apply_frame) ApplyPending(s);
@@ -147,21 +353,17 @@ std::optional<BundleReport> RunBundleAdjustment(SystemState* s) {
     std::vector<std::pair<std::int64_t, int>> pose_keys;
     std::vector<PointId> point_ids;
     if (!BuildWindow(*s, &problem, &pose_keys, &point_ids)) return std::nullopt;
-    const BundleReport report = AdjustBundle(&problem, SolverOptions(*s));
+    std::vector<SE3d> T_world_cam_before;
+    for (const SE3d& T_cam_world : problem.T_cam_world) {
+      T_world_cam_before.push_back(T_cam_world.inverse());
+    }
+    const std::vector<Eigen::Vector3d> p_world_before = problem.points_world;
+    std::vector<int> outliers;
+    const BundleReport report =
+        SolveWindow(&problem, SolverOptions(*s), s->options.ba_outlier_px, &outliers);
     if (!report.success) return report;
-    for (std::size_t k = 0; k < pose_keys.size(); ++k) {
-      const auto [frame, c] = pose_keys[k];
-      const SE3d T_world_cam = problem.T_cam_world[k].inverse();
-      FindRecord(s, frame)->T_world_cam[c] = T_world_cam;
-      if (frame == s->records.back().frame) {
-        CameraSlot& cam = s->cameras[c];
-        if (cam.pose_valid) cam.T_world_cam = T_world_cam;
-      }
-    }
-    for (std::size_t k = 0; k < point_ids.size(); ++k) {
-      MapPoint* p = s->FindPoint(point_ids[k]);
-      if (p != nullptr) p->estimate.p_world = problem.points_world[k];
-    }
+    ApplySolution(s, problem, pose_keys, T_world_cam_before, point_ids, p_world_before, s->frame);
+    RemoveObservations(s, problem, pose_keys, point_ids, outliers, s->frame);
     return report;
   }
   // A solve not applied yet (its step has not come) is applied before the next window is
@@ -179,11 +381,12 @@ std::optional<BundleReport> RunBundleAdjustment(SystemState* s) {
   }
   job.p_world_before = problem.points_world;
   // The worker owns its copy of the window; nothing of the state is shared with it.
-  job.result = std::async(std::launch::async,
-                          [problem = std::move(problem), bo = SolverOptions(*s)]() mutable {
-                            BundleReport report = AdjustBundle(&problem, bo);
-                            return std::make_pair(std::move(report), std::move(problem));
-                          });
+  job.result = std::async(std::launch::async, [problem = std::move(problem), bo = SolverOptions(*s),
+                                               outlier_px = s->options.ba_outlier_px]() mutable {
+    std::vector<int> outliers;
+    BundleReport report = SolveWindow(&problem, bo, outlier_px, &outliers);
+    return SolvedBundle{std::move(report), std::move(problem), std::move(outliers)};
+  });
   s->pending_bundle = std::move(job);
   return applied;
 }

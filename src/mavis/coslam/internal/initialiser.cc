@@ -12,6 +12,7 @@
 #include "mavis/coslam/internal/system_state.h"
 #include "mavis/coslam/metric_alignment.h"
 #include "mavis/features/matcher.h"
+#include "mavis/geometry/bundle_adjustment.h"
 #include "mavis/geometry/essential.h"
 #include "mavis/geometry/triangulation.h"
 
@@ -38,6 +39,48 @@ PairMatches MatchPair(const SystemState& s, int a, int b) {
   for (int i = 0; i < fb.size(); ++i) vb[i] = fb.has_descriptor(i) && s.cameras[b].xn_ok[i];
   out.matches = features::MatchBinary(fa.descriptors, fb.descriptors, mo, va, vb);
   return out;
+}
+
+struct NewPoint {
+  int match = 0;  // into the matched pairs
+  TriangulatedPoint point;
+};
+
+// Camera a at the origin, b at T_map_b a unit baseline away; the points' observations are
+// x1/x2[match]. Points left above 2 px after the solve are dropped; the pose and points change
+// only when the solve succeeds.
+void RefineTwoView(double focal_a_px, double focal_b_px, double huber_px,
+                   const std::vector<Eigen::Vector2d>& x1, const std::vector<Eigen::Vector2d>& x2,
+                   SE3d* T_map_b, std::vector<NewPoint>* created) {
+  BundleProblem problem;
+  problem.T_cam_world = {SE3d(), T_map_b->inverse()};
+  problem.pose_fixed = {1, 0};
+  for (std::size_t k = 0; k < created->size(); ++k) {
+    const NewPoint& np = (*created)[k];
+    problem.points_world.push_back(np.point.point_world);
+    problem.observations.push_back({0, static_cast<int>(k), x1[np.match], 1.0});
+    problem.observations.push_back({1, static_cast<int>(k), x2[np.match], 1.0});
+  }
+  BundleOptions bo;
+  bo.focal_px = 0.5 * (focal_a_px + focal_b_px);
+  bo.huber_px = huber_px;
+  bo.max_iterations = 20;
+  bo.fix_gauge_if_free = false;
+  const BundleReport report = AdjustBundle(&problem, bo);
+  if (!report.success) return;
+  const SE3d T_b = problem.T_cam_world[1].inverse();
+  const double baseline = T_b.translation().norm();
+  if (!(baseline > 1e-6)) return;
+  *T_map_b = SE3d(T_b.rotation(), T_b.translation() / baseline);
+  std::vector<NewPoint> kept;
+  for (std::size_t k = 0; k < created->size(); ++k) {
+    if (report.errors_px[2 * k] > 2.0 || report.errors_px[2 * k + 1] > 2.0) continue;
+    NewPoint np = (*created)[k];
+    np.point.point_world = problem.points_world[k] / baseline;
+    np.point.covariance /= baseline * baseline;
+    kept.push_back(np);
+  }
+  *created = std::move(kept);
 }
 
 }  // namespace
@@ -102,6 +145,7 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     // epipolar lines and triangulated in the world frame (co_slam_options.h says when).
     T_map_a = *ca.known_pose;
     T_map_b = *cb.known_pose;
+    s->initial_relative_pose_known = true;
     baseline = (T_map_a.translation() - T_map_b.translation()).norm();
     if (baseline < 1e-3) {
       *reason = fmt::format("the known start poses of cameras {} and {} are {:.4f} m apart", best.a,
@@ -189,10 +233,6 @@ bool TryInitialise(SystemState* s, std::string* reason) {
   to.focal_px = 0.5 * (ca.focal_px + cb.focal_px);
   to.min_angle_deg = o.init_min_angle_deg;
   to.max_error_px = o.triangulation_max_error_px;
-  struct NewPoint {
-    int match = 0;
-    TriangulatedPoint point;
-  };
   std::vector<NewPoint> created;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!usable[k]) continue;
@@ -210,6 +250,23 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     return false;
   }
 
+  if (!(known_both && o.init_trust_known_relative_pose)) {
+    // The essential matrix's pose is a RANSAC minimal-set fit (0.65-1 deg off on the rendered
+    // arena pair): a two-view bundle adjustment with camera a held refines it before the
+    // metric alignment fixes the scale (the scale's one free direction the solver leaves
+    // alone; the baseline is put back to its length after).
+    RefineTwoView(ca.focal_px, cb.focal_px, o.ba_huber_px, x1, x2, &T_map_b, &created);
+    if (known_both) {
+      const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
+      const std::vector<SE3d> world_poses = {*ca.known_pose, *cb.known_pose};
+      const MetricAlignment align = AlignStartPoses(map_poses, world_poses);
+      if (!align.ok) {
+        *reason = "metric alignment to the start poses: " + align.reason;
+        return false;
+      }
+      S_world_map = align.S_world_map;
+    }
+  }
   const Eigen::Matrix3d sR = S_world_map.scale() * S_world_map.rotation().matrix();
   ca.T_world_cam = S_world_map.TransformPose(T_map_a);
   cb.T_world_cam = S_world_map.TransformPose(T_map_b);

@@ -256,6 +256,11 @@ void EstimatePoses(SystemState* s) {
         cam.health.num_refound = static_cast<int>(which.size()) - static_cast<int>(before.size());
       }
     }
+    if (r.success && s->frame == s->initial_frame && had_pose && was_tracking) {
+      // Initialised this step: the initialiser's pose stands, its points were triangulated
+      // from it (the solve only gates).
+      r.T_world_cam = cam.T_world_cam;
+    }
     if (r.success) {
       if (had_pose && was_tracking) {
         cam.T_world_cam_previous = cam.T_world_cam;

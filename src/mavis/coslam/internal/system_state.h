@@ -88,9 +88,18 @@ struct MapPoint {
 // The static inlier observations of one step, for bundle adjustment.
 struct FrameRecord {
   std::int64_t frame = 0;
+  bool keyframe = false;  // kept after it leaves the recent window (ba_keyframes)
   std::vector<char> pose_valid;
   std::vector<SE3d> T_world_cam;
   std::vector<std::vector<std::pair<PointId, Eigen::Vector2d>>> observations;  // per camera: xn
+};
+
+// A solved window: the report, the problem (poses T_cam_world and points in the window's order)
+// and the observations the outlier pass removed (indices into its observations).
+struct SolvedBundle {
+  BundleReport report;
+  BundleProblem problem;
+  std::vector<int> outliers;
 };
 
 // A bundle adjustment solving on a worker thread (ba_in_background): what the window held when
@@ -103,8 +112,7 @@ struct PendingBundle {
   std::vector<SE3d> T_world_cam_before;                 // per pose, as copied
   std::vector<PointId> point_ids;
   std::vector<Eigen::Vector3d> p_world_before;  // per point, as copied
-  // The solved problem (poses T_cam_world and points in the order above) and its report.
-  std::future<std::pair<BundleReport, BundleProblem>> result;
+  std::future<SolvedBundle> result;
 };
 
 struct SystemState {
@@ -119,8 +127,13 @@ struct SystemState {
   Timestamp t_ns = 0;
   bool has_time = false;
   bool initialised = false;
+  std::int64_t initial_frame = -1;
+  // The initialisation took the known relative pose as it is (init_trust_known_relative_pose);
+  // else bundle adjustment may still turn the cameras of the initial step (bundle_stage.cc).
+  bool initial_relative_pose_known = false;
   std::int64_t last_merge_frame = -1'000'000;
 
+  // The last ba_window steps and, before them, the last ba_keyframes keyframes, oldest first.
   std::deque<FrameRecord> records;
   CameraGrouper grouper;
   CameraGroupingResult groups;
@@ -169,6 +182,9 @@ void RecordObservations(SystemState* s);                  // pose_stage.cc
 void EstimateInterCameraPoses(SystemState* s);            // bundle_stage.cc
 void ClassifyPoints(SystemState* s, MapCounts* counts);   // classify_stage.cc
 void MapNewPoints(SystemState* s, MapCounts* counts);     // mapping_stage.cc
+// Appends the step's record, flags it a keyframe by the motion since the last one and drops
+// what the window no longer holds.
+void AddFrameRecord(SystemState* s, FrameRecord record);  // bundle_stage.cc
 // Synchronous: solves and applies. ba_in_background: applies a finished solve still pending,
 // copies the window and starts its solve; returns the report of the solve applied since the
 // last call (nullopt: none).
