@@ -173,7 +173,10 @@ BundleReport SolveWindow(BundleProblem* problem, const BundleOptions& bo, double
   if (outliers->empty()) return report;
   std::vector<BundleObservation> all = std::move(problem->observations);
   problem->observations = std::move(kept);
-  BundleReport second = AdjustBundle(problem, bo);
+  // From the first solve's result: a few iterations settle what the outliers had pulled.
+  BundleOptions again = bo;
+  again.max_iterations = std::min(bo.max_iterations, 5);
+  BundleReport second = AdjustBundle(problem, again);
   problem->observations = std::move(all);
   if (!second.success) {
     outliers->clear();
