@@ -71,6 +71,10 @@ SmallImage RotationAligner::Shrink(const cv::Mat& image) const {
   cv::Mat half;
   cv::resize(blurred, half, cv::Size(width_px_ / 2, height / 2), 0, 0, cv::INTER_AREA);
   out.coarse = ZeroMean(half);
+  cv::Sobel(out.fine, out.fine_gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(out.fine, out.fine_gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  cv::Sobel(out.coarse, out.coarse_gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(out.coarse, out.coarse_gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
   cv::Scalar mean, stddev;
   cv::meanStdDev(out.fine, mean, stddev);
   out.usable = stddev[0] >= kMinStdDev;
@@ -83,15 +87,13 @@ Eigen::Matrix3d RotationAligner::Homography(const SO3d& R_cur_prev) const {
   return K * R_cur_prev.matrix() * K.inverse();
 }
 
-double RotationAligner::Refine(const cv::Mat& prev, const cv::Mat& cur, double scale,
-                               int iterations, SO3d* R_cur_prev, int* num_pixels) const {
+double RotationAligner::Refine(const cv::Mat& prev, const cv::Mat& gx, const cv::Mat& gy,
+                               const cv::Mat& cur, double scale, int iterations, SO3d* R_cur_prev,
+                               int* num_pixels) const {
   // Pinhole of this size: pixel centres scale about -0.5 (OpenCV convention).
   const double s = scale;
   const double fx = fx_ * s, fy = fy_ * s;
   const double cx = (cx_ + 0.5) * s - 0.5, cy = (cy_ + 0.5) * s - 0.5;
-  cv::Mat gx, gy;
-  cv::Sobel(prev, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
-  cv::Sobel(prev, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
   const int w = cur.cols, h = cur.rows;
   const int min_pixels = static_cast<int>(kMinOverlap * w * h);
   SO3d R_prev_cur = R_cur_prev->inverse();
@@ -103,10 +105,13 @@ double RotationAligner::Refine(const cv::Mat& prev, const cv::Mat& cur, double s
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     double sum_sq = 0.0;
     used = 0;
+    const Eigen::Vector3d r_u = R.col(0) / fx;  // the ray's change per pixel along a row
     for (int v = 1; v < h - 1; ++v) {
       const float* cur_row = cur.ptr<float>(v);
+      // The ray of pixel (u, v) is R (x, y, 1): along a row it moves by r_u per pixel.
+      const Eigen::Vector3d r_row = R.col(1) * ((v - cy) / fy) + R.col(2) - r_u * cx;
       for (int u = 1; u < w - 1; ++u) {
-        const Eigen::Vector3d r = R * Eigen::Vector3d((u - cx) / fx, (v - cy) / fy, 1.0);
+        const Eigen::Vector3d r = r_row + r_u * static_cast<double>(u);
         if (r.z() < 0.2) continue;
         const double iz = 1.0 / r.z();
         const double up = fx * r.x() * iz + cx;
@@ -163,7 +168,8 @@ RotationAlignment RotationAligner::Align(const SmallImage& prev, const SmallImag
               SO3d::Exp(Eigen::Vector3d(i * kGridStepRad, j * kGridStepRad, k * kRollStepRad)) *
               guess;
           int n = 0;
-          const double rms = Refine(prev.coarse, cur.coarse, coarse_scale, 0, &R, &n);
+          const double rms = Refine(prev.coarse, prev.coarse_gx, prev.coarse_gy, cur.coarse,
+                                    coarse_scale, 0, &R, &n);
           if (std::isfinite(rms)) starts.emplace_back(rms, R);
         }
       }
@@ -176,7 +182,8 @@ RotationAlignment RotationAligner::Align(const SmallImage& prev, const SmallImag
   SO3d start;
   for (auto& [cost, R] : starts) {
     int n = 0;
-    const double rms = Refine(prev.coarse, cur.coarse, coarse_scale, 10, &R, &n);
+    const double rms =
+        Refine(prev.coarse, prev.coarse_gx, prev.coarse_gy, cur.coarse, coarse_scale, 10, &R, &n);
     if (rms < best_coarse) {
       best_coarse = rms;
       start = R;
@@ -185,9 +192,9 @@ RotationAlignment RotationAligner::Align(const SmallImage& prev, const SmallImag
   if (!std::isfinite(best_coarse)) return best;
   SO3d R = start;
   int n = 0;
-  best.rms_start = Refine(prev.fine, cur.fine, shrink_, 0, &R, &n);
+  best.rms_start = Refine(prev.fine, prev.fine_gx, prev.fine_gy, cur.fine, shrink_, 0, &R, &n);
   R = start;
-  best.rms = Refine(prev.fine, cur.fine, shrink_, 8, &R, &n);
+  best.rms = Refine(prev.fine, prev.fine_gx, prev.fine_gy, cur.fine, shrink_, 8, &R, &n);
   if (!std::isfinite(best.rms)) return best;
   best.R_cur_prev = R;
   best.num_pixels = n;

@@ -28,8 +28,11 @@
 namespace mavis::slam::internal {
 
 struct SmallImage {
-  cv::Mat fine;         // CV_32F, zero mean, blurred
-  cv::Mat coarse;       // half the size of fine
+  cv::Mat fine;    // CV_32F, zero mean, blurred
+  cv::Mat coarse;  // half the size of fine
+  // Their grey-level gradients (Sobel / 8), computed once: the image is the previous one of
+  // every start the next frame's alignment refines.
+  cv::Mat fine_gx, fine_gy, coarse_gx, coarse_gy;
   bool usable = false;  // enough texture to align (not black or blank)
 };
 
@@ -57,8 +60,9 @@ class RotationAligner {
 
  private:
   // Gauss-Newton at one size; returns the RMS residual (infinity without overlap).
-  double Refine(const cv::Mat& prev, const cv::Mat& cur, double scale, int iterations,
-                SO3d* R_cur_prev, int* num_pixels) const;
+  // `gx`, `gy`: the gradients of `prev` (read only when iterations > 0).
+  double Refine(const cv::Mat& prev, const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& cur,
+                double scale, int iterations, SO3d* R_cur_prev, int* num_pixels) const;
 
   int width_px_;
   double fx_, fy_, cx_, cy_;  // full-resolution pinhole intrinsics
