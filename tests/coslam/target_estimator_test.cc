@@ -96,6 +96,13 @@ TEST(TargetEstimator, CylinderFitRemovesTheSurfaceBias) {
   EXPECT_LT((b.last().p_world - axis).head<2>().norm(), 0.05);
 }
 
+// n points around c, 0.02 m noise.
+std::vector<Eigen::Vector3d> Cloud(const Eigen::Vector3d& c, int n, Rng* rng) {
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < n; ++i) points.push_back(c + rng->Gaussian3(0.02));
+  return points;
+}
+
 TEST(TargetEstimator, InnovationGateHoldsAJumpThenRestarts) {
   TargetEstimatorOptions o;
   o.min_points = 5;
@@ -103,11 +110,7 @@ TEST(TargetEstimator, InnovationGateHoldsAJumpThenRestarts) {
   o.max_gate_rejections = 5;
   TargetEstimator estimator(o);
   Rng rng(3);
-  const auto cloud = [&](const Eigen::Vector3d& c) {
-    std::vector<Eigen::Vector3d> points;
-    for (int i = 0; i < 12; ++i) points.push_back(c + rng.Gaussian3(0.02));
-    return points;
-  };
+  const auto cloud = [&](const Eigen::Vector3d& c) { return Cloud(c, 12, &rng); };
   Timestamp t = 1'000'000'000;
   for (int k = 0; k < 20; ++k, t += 100'000'000) estimator.Update(t, cloud({0, 0, 0.5}));
   // A sudden 1 m jump (inside the point gate): held for max_gate_rejections - 1 steps...
@@ -131,11 +134,7 @@ TEST(TargetEstimator, AShortLivedClusterStartsNoEstimate) {
   o.confirm_measurements = 3;
   TargetEstimator estimator(o);
   Rng rng(7);
-  const auto cloud = [&](const Eigen::Vector3d& c) {
-    std::vector<Eigen::Vector3d> points;
-    for (int i = 0; i < 4; ++i) points.push_back(c + rng.Gaussian3(0.02));
-    return points;
-  };
+  const auto cloud = [&](const Eigen::Vector3d& c) { return Cloud(c, 4, &rng); };
   Timestamp t = 1'000'000'000;
   // Two steps of a ghost, a step without points, two steps of another ghost 3 m away.
   EXPECT_FALSE(estimator.Update(t += 50'000'000, cloud({2, 0, 1})).valid);

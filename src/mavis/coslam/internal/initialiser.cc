@@ -215,17 +215,6 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     // Map frame: camera a at the origin, unit baseline (metric only with known poses of both).
     T_map_b = rel.T_2_1.inverse();
     usable = rel.in_front_mask;
-    if (known_both) {
-      // The relative pose of the images, the frame and scale of the known poses.
-      const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
-      const std::vector<SE3d> world_poses = {*ca.known_pose, *cb.known_pose};
-      const MetricAlignment align = AlignStartPoses(map_poses, world_poses);
-      if (!align.ok) {
-        *reason = "metric alignment to the start poses: " + align.reason;
-        return false;
-      }
-      S_world_map = align.S_world_map;
-    }
   }
   const std::vector<SE3d> T_cam_map = {T_map_a.inverse(), T_map_b.inverse()};
 
@@ -251,10 +240,12 @@ bool TryInitialise(SystemState* s, std::string* reason) {
   }
 
   if (!(known_both && o.init_trust_known_relative_pose)) {
-    // The essential matrix's pose is a RANSAC minimal-set fit (0.65-1 deg off on the rendered
-    // arena pair): a two-view bundle adjustment with camera a held refines it before the
-    // metric alignment fixes the scale (the scale's one free direction the solver leaves
-    // alone; the baseline is put back to its length after).
+    // The essential matrix's pose is a RANSAC fit: a two-view bundle adjustment with camera a
+    // held refines it (the scale's one free direction the solver leaves alone; the baseline is
+    // put back to its length after). On the rendered arena pair the baseline direction goes
+    // from 0.95 to 0.13 deg off; the rotation stays 0.95 deg off (a small overlap, where the
+    // two trade), which bundle adjustment corrects later (bundle_stage.cc). Then the relative
+    // pose of the images takes the frame and scale of the known poses.
     RefineTwoView(ca.focal_px, cb.focal_px, o.ba_huber_px, x1, x2, &T_map_b, &created);
     if (known_both) {
       const std::vector<SE3d> map_poses = {T_map_a, T_map_b};
