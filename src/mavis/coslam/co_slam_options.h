@@ -83,8 +83,8 @@ struct CoSlamOptions {
   // records of the window are held fixed (the oldest frame when there is no keyframe yet). A
   // keyframe is a step at which a posed camera has moved keyframe_min_baseline_ratio of its
   // points' median depth, or turned keyframe_min_rotation_deg, since the last keyframe (mavis
-  // addition: CoSLAM's window is recent frames only; holding the older, wider-baseline views
-  // fixed is what keeps the map's scale from drifting, docs/coslam.md).
+  // addition: CoSLAM's window is recent frames only; the fixed older views hold the scale the
+  // start gave, halving the metric error from exact start poses, docs/coslam.md).
   int ba_interval = 10;  // 0: off
   int ba_window = 20;
   int ba_keyframes = 10;  // 0: recent frames only
