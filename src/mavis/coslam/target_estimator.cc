@@ -172,12 +172,13 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
     }
     if (accept && !has_state_ && !restarted) {
       // Confirmation: consecutive measurements that stay together; a break starts over.
-      if (!tentative_.empty() && (medoid - tentative_.back()).norm() > options_.gate_m) {
-        tentative_.clear();
+      if (tentative_count_ > 0 && (medoid - tentative_last_).norm() > options_.gate_m) {
+        tentative_count_ = 0;
       }
-      tentative_.push_back(medoid);
+      ++tentative_count_;
+      tentative_last_ = medoid;
       pushed_tentative = true;
-      if (static_cast<int>(tentative_.size()) < options_.confirm_measurements) accept = false;
+      if (tentative_count_ < options_.confirm_measurements) accept = false;
     }
     out.measured = accept;
     if (accept) gate_rejections_ = 0;
@@ -206,7 +207,7 @@ TargetEstimate TargetEstimator::Update(Timestamp t_ns, std::span<const Eigen::Ve
   }
 
   // A step without a measurement breaks the sequence; a confirmed track needs none.
-  if (has_state_ || !pushed_tentative) tentative_.clear();
+  if (has_state_ || !pushed_tentative) tentative_count_ = 0;
   out.valid = has_state_;
   if (has_state_) {
     out.p_world = x_.col(0);

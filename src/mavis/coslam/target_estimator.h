@@ -97,8 +97,9 @@ class TargetEstimator {
   Eigen::Matrix2d P_[3];
   Eigen::Vector3d smoothed_ = Eigen::Vector3d::Zero();
   int gate_rejections_ = 0;
-  // Measurements of a track not confirmed yet (consecutive steps), oldest first.
-  std::vector<Eigen::Vector3d> tentative_;
+  // A track not confirmed yet: its consecutive measurements so far and the newest of them.
+  int tentative_count_ = 0;
+  Eigen::Vector3d tentative_last_ = Eigen::Vector3d::Zero();
   TargetEstimate last_;
 };
 

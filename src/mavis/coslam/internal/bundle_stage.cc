@@ -44,8 +44,8 @@ double MedianDepth(const SystemState& s, const FrameRecord& r, int c) {
   return *mid;
 }
 
-// A keyframe: the first record with a pose, or one where a camera posed now was not posed at
-// the last keyframe, has moved keyframe_min_baseline_ratio of its median depth, or has turned
+// A keyframe: a record with a camera posed now that was not posed at the last keyframe (or
+// there is none yet), has moved keyframe_min_baseline_ratio of its median depth, or has turned
 // keyframe_min_rotation_deg since then.
 bool IsKeyframe(const SystemState& s, const FrameRecord& r) {
   const CoSlamOptions& o = s.options;
@@ -56,10 +56,8 @@ bool IsKeyframe(const SystemState& s, const FrameRecord& r) {
       break;
     }
   }
-  bool any_pose = false;
   for (int c = 0; c < s.num_cameras(); ++c) {
     if (!r.pose_valid[c]) continue;
-    any_pose = true;
     if (last == nullptr || !last->pose_valid[c]) return true;
     const SE3d delta = last->T_world_cam[c].inverse() * r.T_world_cam[c];
     if (delta.rotation().angle() >= o.keyframe_min_rotation_deg * std::numbers::pi / 180.0)
@@ -69,7 +67,7 @@ bool IsKeyframe(const SystemState& s, const FrameRecord& r) {
       return true;
     }
   }
-  return any_pose && last == nullptr;
+  return false;
 }
 
 // The window: every posed camera of the records and the static points seen twice or more in
@@ -80,13 +78,12 @@ bool BuildWindow(const SystemState& s, BundleProblem* problem,
   const CoSlamOptions& o = s.options;
   const int n = static_cast<int>(s.records.size());
   if (n < 2) return false;
-  const int first = 0;
   // The oldest records hold the gauge: the older keyframes when the window has any, else the
   // oldest step; one posed camera in the oldest record does not fix the scale, so then one more
   // record is held.
   int num_fixed_records = n > o.ba_window ? std::min(o.ba_fixed_keyframes, n - o.ba_window) : 1;
   {
-    const FrameRecord& r0 = s.records[first];
+    const FrameRecord& r0 = s.records.front();
     if (std::count(r0.pose_valid.begin(), r0.pose_valid.end(), 1) < 2) ++num_fixed_records;
   }
   num_fixed_records = std::min(num_fixed_records, n - 1);
@@ -95,27 +92,27 @@ bool BuildWindow(const SystemState& s, BundleProblem* problem,
   // held, the others keep their centres (a prior) and turn freely, so that the later views can
   // correct it; the centres keep the known start poses' scale.
   const bool free_initial_rotations =
-      s.records[first].frame == s.initial_frame && !s.initial_relative_pose_known;
+      s.records.front().frame == s.initial_frame && !s.initial_relative_pose_known;
   if (free_initial_rotations) num_fixed_records = 1;
   int first_posed_camera = -1;
   for (int c = 0; c < s.num_cameras() && first_posed_camera < 0; ++c) {
-    if (s.records[first].pose_valid[c]) first_posed_camera = c;
+    if (s.records.front().pose_valid[c]) first_posed_camera = c;
   }
   std::map<PointId, int> point_index;
   std::map<PointId, int> observation_count;
-  for (int ri = first; ri < static_cast<int>(s.records.size()); ++ri) {
+  for (int ri = 0; ri < n; ++ri) {
     for (int c = 0; c < s.num_cameras(); ++c) {
       for (const auto& [id, xn] : s.records[ri].observations[c]) ++observation_count[id];
     }
   }
-  for (int ri = first; ri < static_cast<int>(s.records.size()); ++ri) {
+  for (int ri = 0; ri < n; ++ri) {
     const FrameRecord& r = s.records[ri];
     for (int c = 0; c < s.num_cameras(); ++c) {
       if (!r.pose_valid[c]) continue;
       const int pi = static_cast<int>(problem->T_cam_world.size());
       pose_keys->emplace_back(r.frame, c);
       problem->T_cam_world.push_back(r.T_world_cam[c].inverse());
-      if (free_initial_rotations && ri == first && c != first_posed_camera) {
+      if (free_initial_rotations && ri == 0 && c != first_posed_camera) {
         problem->pose_fixed.push_back(0);
         const double spread =
             (r.T_world_cam[c].translation() - r.T_world_cam[first_posed_camera].translation())
@@ -123,7 +120,7 @@ bool BuildWindow(const SystemState& s, BundleProblem* problem,
         problem->pose_priors.push_back(
             {pi, problem->T_cam_world.back(), 1e-3 * std::max(spread, 1e-6), 1.0});
       } else {
-        problem->pose_fixed.push_back(ri - first < num_fixed_records ? 1 : 0);
+        problem->pose_fixed.push_back(ri < num_fixed_records ? 1 : 0);
       }
       for (const auto& [id, xn] : r.observations[c]) {
         auto found = s.points.find(id);
