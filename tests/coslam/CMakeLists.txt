@@ -5,7 +5,7 @@ mavis_add_test(coslam_test
 
 mavis_add_test(coslam_system_test
   SRCS co_slam_system_test.cc target_estimator_test.cc metric_alignment_test.cc
-       plausible_point_test.cc map_merge_test.cc marker_frame_test.cc
+       plausible_point_test.cc map_merge_test.cc marker_frame_test.cc past_observations_test.cc
   DEPS mavis::coslam mavis::cameras mavis::geometry)
 
 # Tests of the background bundle adjustment and the per-step speed work (their own owner).

@@ -81,11 +81,11 @@ bool RunPair(const std::string& name, std::vector<RobotAte>* out) {
 }
 
 // Bounds from the measured runs with a margin (docs/coslam.md, "Recorded datasets"): coslam's
-// Sim(3) ATE 0.0046-0.0079 m, metric ATE 0.015-0.026 m. The target - no worse than each
-// camera alone - holds for robot 1 (0.0057 vs slam's 0.023 m static, 0.0046 vs 0.035 m dynamic)
-// and for robot 0 on the static target (0.0057 vs 0.0058 m), not for robot 0 on the walking
-// target (0.0079 vs 0.0018 m); the comparison is printed, not asserted.
-constexpr double kMaxSim3AteM = 0.015;
+// Sim(3) ATE 0.0032-0.0044 m, metric ATE 0.010-0.022 m. The target - no worse than each
+// camera alone - holds for robot 1 (0.0042 vs slam's 0.023 m static, 0.0032 vs 0.035 m dynamic)
+// and for robot 0 on the static target (0.0036 vs 0.0058 m), not for robot 0 on the walking
+// target (0.0044 vs 0.0018 m); the comparison is printed, not asserted.
+constexpr double kMaxSim3AteM = 0.007;  // 0.0079 m for robot 0 before the past views
 constexpr double kMaxMetricAteM = 0.05;
 
 void CheckPair(const std::vector<RobotAte>& ate) {
@@ -117,7 +117,7 @@ TEST(CoSlamDatasetE2e, PerRobotAteAgainstEachCameraAloneMovingTarget) {
 // The metric world frame from markers instead of start poses (scenarios/arena_pair_markers.yaml:
 // the static pair with three 0.6 m AprilTags on boards 7 m from the cameras): the export writes
 // markers.yaml, coslam runs without start poses and ends in the markers' frame. Measured: scale
-// from 12 corners (3 markers), corner RMS 0.010 m, metric ATE 0.030 / 0.041 m (0.015 / 0.024 m
+// from 12 corners (3 markers), corner RMS 0.010 m, metric ATE 0.037 / 0.045 m (0.010 / 0.022 m
 // with the known start poses of arena_pair_static).
 TEST(CoSlamDatasetE2e, MarkersGiveTheMetricFrameWithoutStartPoses) {
   fs::path dir;
@@ -138,7 +138,7 @@ TEST(CoSlamDatasetE2e, MarkersGiveTheMetricFrameWithoutStartPoses) {
   for (const CoSlamCameraMetrics& cm : r.metrics.cameras) {
     SCOPED_TRACE(cm.label);
     ASSERT_TRUE(cm.metric.ok);
-    EXPECT_LT(cm.metric.ate_rmse_m, 0.08);  // measured 0.030 / 0.041 m
+    EXPECT_LT(cm.metric.ate_rmse_m, 0.08);  // measured 0.037 / 0.045 m
     EXPECT_EQ(cm.num_pose_steps, cm.num_steps);
   }
 }

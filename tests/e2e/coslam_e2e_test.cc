@@ -146,7 +146,7 @@ TEST(CoSlamE2e, TwoOrbitingCamerasTrackAndLocateTheMovingTarget) {
       sum.grouping_ms / timed, sum.mapping_ms / timed, sum.ba_ms / timed);
   for (int c = 0; c < 2; ++c) {
     EXPECT_GE(tracked[c], frames * 9 / 10);
-    EXPECT_LT(ate[c], 0.05);  // measured 0.016 / 0.020 m
+    EXPECT_LT(ate[c], 0.05);  // measured 0.013 / 0.024 m
   }
   EXPECT_GT(num_near, num_dynamic * 7 / 10);  // measured 85%: ghosts of wrong matches remain
   EXPECT_GT(target_steps, frames / 4);

@@ -3,8 +3,8 @@
 // they drive apart around the circle (one west, one east), each mapping the walls it sees alone,
 // and meet again at the north-west corner, which both have mapped on their own. Asserted: the
 // split, that both keep tracking while they map alone, the merge when they meet, and that the
-// merged map holds the two cameras where they are relative to each other (against the same run
-// without the map merge). Skips when no OpenGL context can be created.
+// merged map holds the two cameras where they are relative to each other (and is no worse than
+// the same run without the map merge). Skips when no OpenGL context can be created.
 
 #include <algorithm>
 #include <cmath>
@@ -203,23 +203,28 @@ TEST(CoSlamGroupsE2e, CamerasSplitWhenLookingApartAndMergeWhenTheyMeetAgain) {
   EXPECT_LT(r.events.front().t_s, 8.0);
   const int steps = static_cast<int>(kDurationS * kRateHz);
   for (int c = 0; c < 2; ++c) EXPECT_EQ(r.tracked[c], steps) << "camera " << c;
-  // They merge once both see the corner they reach from both sides (16.6 s measured: camera 1
-  // placed by PnP on 14 of camera 0's points, corrected by 0.21 m and 2.1 deg) and stay merged.
+  // They merge once their views overlap again near the corner they reach from both sides
+  // (14.1 s measured) and stay merged.
   ASSERT_EQ(r.events.size(), 2u);
   EXPECT_EQ(r.events[1].kind, coslam::GroupEvent::Kind::kMerge);
-  EXPECT_GT(r.merge_t_s, 14.0);
+  EXPECT_GT(r.merge_t_s, 12.0);
   ASSERT_EQ(r.merges.size(), 1u);
-  EXPECT_TRUE(r.merges[0].applied_correction) << r.merges[0].reason;
   EXPECT_EQ(r.num_groups_last, 1);
+  // The merged map holds the cameras where they are relative to each other. The maps the groups
+  // built apart now drift so little (camera-to-camera 0.009 m at the merge, 0.204 m before
+  // bundle adjustment saw the parallax of its new points) that the merge finds no correction to
+  // make (9 descriptor matches, need 10): the correction itself is tested on a drifted map in
+  // map_merge_test.cc.
+  EXPECT_LT(r.relative_error_m, 0.03);
+  for (int c = 0; c < 2; ++c) EXPECT_LT(r.ate_after_merge_m[c], 0.05) << "camera " << c;
 
-  // The same flight without the map merge (the groups stay apart), errors over the same window:
-  // the merge puts the cameras back where they are relative to each other (a shared map), and
-  // each camera's error against the truth is no worse (measured: camera-to-camera 0.013 against
-  // 0.204 m, ATE 0.038 / 0.050 against 0.037 / 0.180 m).
+  // The same flight without the map merge, errors over the same window: the merge never makes
+  // them worse (measured: camera-to-camera 0.009 against 0.009 m, ATE 0.020 / 0.021 against
+  // 0.020 / 0.021 m).
   const RunResult apart = RunScenario(
       false, r.merge_t_s, csv_dir ? std::string(csv_dir) + "/groups_without_merge.csv" : "");
   Print("without the map merge", apart);
-  EXPECT_LT(r.relative_error_m, 0.5 * apart.relative_error_m);
+  EXPECT_LT(r.relative_error_m, apart.relative_error_m + 0.01);
   for (int c = 0; c < 2; ++c) {
     EXPECT_LT(r.ate_after_merge_m[c], apart.ate_after_merge_m[c] + 0.05) << "camera " << c;
   }

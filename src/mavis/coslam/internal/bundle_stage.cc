@@ -343,6 +343,25 @@ void AddFrameRecord(SystemState* s, FrameRecord record) {
   s->records = std::move(kept);
 }
 
+void RecordPastObservations(SystemState* s, PointId id,
+                            const std::deque<TrackObservation>& history) {
+  for (const TrackObservation& h : history) {
+    const auto r =
+        std::lower_bound(s->records.begin(), s->records.end(), h.frame,
+                         [](const FrameRecord& x, std::int64_t frame) { return x.frame < frame; });
+    if (r == s->records.end() || r->frame != h.frame) continue;
+    const int c = h.camera_index;
+    if (c < 0 || c >= static_cast<int>(r->pose_valid.size()) || !r->pose_valid[c]) continue;
+    std::vector<std::pair<PointId, Eigen::Vector2d>>& obs = r->observations[c];
+    if (std::any_of(obs.begin(), obs.end(), [id](const auto& o) { return o.first == id; })) {
+      continue;
+    }
+    Eigen::Vector3d ray;
+    if (!s->cameras[c].model->Unproject(h.uv, &ray) || !(ray.z() > 0.0)) continue;
+    obs.emplace_back(id, ray.head<2>() / ray.z());
+  }
+}
+
 void ApplyPendingBundleAdjustment(SystemState* s) {
   if (s->pending_bundle && s->frame >= s->pending_bundle->apply_frame) ApplyPending(s);
 }

@@ -230,6 +230,7 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
       // consistent now) until it had moved little for 50 frames.
       p.machine = MapPointStateMachine(MapPointState::kStatic, o.state);
       p.estimate = st.estimate;
+      RecordPastObservations(s, id, p.history);
       continue;
     }
     // A track that breaks the epipolar constraint is not static whatever one triangulation says.
@@ -239,6 +240,7 @@ void ClassifyPoints(SystemState* s, MapCounts* counts) {
       case MapPointState::kStatic:
         if (st.in_front) p.estimate = st.estimate;
         p.has_dynamic_position = false;
+        RecordPastObservations(s, id, p.history);
         break;
       case MapPointState::kDynamic:
         if (dyn.in_front) {

@@ -133,6 +133,9 @@ void MapIntraCamera(SystemState* s, int c, MapCounts* counts) {
     p.descriptor = cam.features.descriptors.row(i).clone();
     p.history = r.history;
     r.point = id;
+    RecordPastObservations(s, id, p.history);
+    // A static point from now on: this step's record (built after mapping) holds its view too.
+    cam.static_inliers.emplace_back(id, i);
     ++counts->num_created;
   }
 }

@@ -185,6 +185,11 @@ void MapNewPoints(SystemState* s, MapCounts* counts);     // mapping_stage.cc
 // Appends the step's record, flags it a keyframe by the motion since the last one and drops
 // what the window no longer holds.
 void AddFrameRecord(SystemState* s, FrameRecord record);  // bundle_stage.cc
+// A point that has just become static (created from a track, or classified): its earlier
+// observations go into the records of the steps that saw them, so that bundle adjustment sees
+// the parallax the point was triangulated from, not only the views after it.
+void RecordPastObservations(SystemState* s, PointId id,
+                            const std::deque<TrackObservation>& history);  // bundle_stage.cc
 // Synchronous: solves and applies. ba_in_background: applies a finished solve still pending,
 // copies the window and starts its solve; returns the report of the solve applied since the
 // last call (nullopt: none).
