@@ -302,6 +302,21 @@ void ApplySolution(SystemState* s, const BundleProblem& problem,
     if (p == nullptr || p->machine.state() != MapPointState::kStatic) continue;
     p->estimate.p_world += problem.points_world[k] - p_world_before[k];
   }
+  // A solve in the background arrives steps after its window was copied: the points mapped
+  // since were triangulated from the poses before the correction and move with the camera that
+  // saw them last, as its later poses do. Left where they were, they no longer fit the moved
+  // cameras and fail the pose gate.
+  for (auto& [id, p] : s->points) {
+    if (p.birth_frame <= start_frame || p.history.empty()) continue;
+    const int c = p.history.back().camera_index;
+    if (c < 0 || c >= n || sol.newest[c] < 0) continue;
+    const Eigen::Matrix3d R = sol.correction[c].rotation().matrix();
+    p.estimate.p_world = sol.correction[c] * p.estimate.p_world;
+    p.estimate.covariance = R * p.estimate.covariance * R.transpose();
+    if (p.has_dynamic_position) {
+      p.previous_dynamic_position = sol.correction[c] * p.previous_dynamic_position;
+    }
+  }
 }
 
 // Waits for the pending solve and applies it to the state as it is now.
