@@ -108,6 +108,28 @@ TEST(CameraGrouper, MergeNeedsStrongerEvidenceThanKeeping) {
   EXPECT_EQ(grouper.Update(4, weak.overlap).groups.size(), 1u);
 }
 
+TEST(CameraGrouper, ARejoinedCameraIsKeptByTheWeakLinkWithoutAMerge) {
+  CameraGrouper grouper;
+  grouper.Rejoin(0, 1);  // before the first Update: nothing to change
+  Graph apart(3);
+  apart.Link(0, 1, 50, 0.6);
+  grouper.Update(0, apart.overlap);
+  const CameraGroupingResult split = grouper.Update(1, Graph(3).Link(0, 1, 50, 0.6).overlap);
+  ASSERT_EQ(split.groups.size(), 2u);  // {0, 1} and {2}
+  Graph weak(3);
+  weak.Link(0, 1, 50, 0.6).Link(1, 2, 3, 0.1);  // far below the merge thresholds
+  EXPECT_EQ(grouper.Update(2, weak.overlap).groups.size(), 2u);
+  grouper.Rejoin(2, 1);
+  EXPECT_THAT(Members(grouper.last()), ElementsAre(ElementsAre(0, 1, 2)));
+  const CameraGroupingResult rejoined = grouper.Update(3, weak.overlap);
+  EXPECT_THAT(Members(rejoined), ElementsAre(ElementsAre(0, 1, 2)));
+  EXPECT_EQ(rejoined.group_of_camera[2], split.group_of_camera[0]);
+  EXPECT_TRUE(rejoined.events.empty());
+  grouper.Rejoin(2, 0);  // same group: no change
+  EXPECT_EQ(grouper.last().groups.size(), 1u);
+  EXPECT_THROW(grouper.Rejoin(3, 0), InputError);
+}
+
 TEST(CameraGrouper, MergesAreRateLimited) {
   CameraGroupingOptions o;
   o.min_frames_between_merges = 130;

@@ -281,6 +281,41 @@ TEST(CoSlamSystem, LostCameraRegistersAgainWhenDataReturns) {
   EXPECT_LT(Compare(step.cameras[1].T_world_cam, scene.T_world_cam(1, 119)).position_m, 0.05);
 }
 
+// Registration against the map made impossible (register_min_inliers above any match count): a
+// lost camera can only come back by being placed from the camera that tracks, through their
+// essential matrix scaled by that camera's mapped points; without the placement it stays lost.
+TEST(CoSlamSystem, LostCameraTheMapCannotRegisterIsPlacedFromTheOther) {
+  for (const bool place : {true, false}) {
+    SyntheticScene scene(SceneOptions{});
+    CoSlamOptions o;
+    o.register_min_inliers = 100000;
+    o.place_min_scale_points = place ? 6 : 0;
+    auto system = MakeSystem(scene, 2, /*known_start=*/true, o);
+    CoSlamStep step;
+    int placed_at = -1;
+    for (int k = 0; k < 120; ++k) {
+      std::vector<CameraFeatures> f = AllFeatures(&scene, 2, k);
+      if (k >= 40 && k < 50) f[1] = NoData();
+      step = system->ProcessFeatures(scene.time(k), f);
+      if (step.cameras[1].health.placed_from == 0 && placed_at < 0) placed_at = k;
+      ASSERT_TRUE(step.cameras[0].pose_valid) << k;
+    }
+    if (!place) {
+      EXPECT_EQ(placed_at, -1);
+      EXPECT_EQ(step.cameras[1].state, CameraState::kLost);
+      continue;
+    }
+    EXPECT_EQ(placed_at, 50);  // the first step with data again
+    EXPECT_EQ(step.cameras[1].state, CameraState::kTracking) << step.cameras[1].reason;
+    EXPECT_EQ(step.cameras[1].group_id, step.cameras[0].group_id);
+    const double error_m =
+        Compare(step.cameras[1].T_world_cam, scene.T_world_cam(1, 119)).position_m;
+    std::printf("camera 1 placed from camera 0 at step %d: position error at step 119 %.4f m\n",
+                placed_at, error_m);
+    EXPECT_LT(error_m, 0.05);
+  }
+}
+
 TEST(CoSlamSystem, ThirdCameraRegistersAgainstTheSharedMapAndTracks) {
   SceneOptions so;
   so.camera_separation_rad = 0.4;

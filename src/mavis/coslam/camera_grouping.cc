@@ -101,6 +101,27 @@ void CameraGrouper::set_initial_mean_distance(double distance_m) {
   initial_mean_distance_ = distance_m;
 }
 
+void CameraGrouper::Rejoin(int camera, int with_camera) {
+  if (!has_previous_) return;
+  const int n = static_cast<int>(last_.group_of_camera.size());
+  if (camera < 0 || camera >= n || with_camera < 0 || with_camera >= n) {
+    throw InputError("camera groups", 0,
+                     fmt::format("cameras {} and {} of {}", camera, with_camera, n));
+  }
+  const int from = last_.group_of_camera[camera];
+  const int to = last_.group_of_camera[with_camera];
+  if (from == to) return;
+  for (CameraGroup& g : last_.groups) {
+    if (g.id == from) std::erase(g.cameras, camera);
+    if (g.id == to) {
+      g.cameras.push_back(camera);
+      std::sort(g.cameras.begin(), g.cameras.end());
+    }
+  }
+  std::erase_if(last_.groups, [](const CameraGroup& g) { return g.cameras.empty(); });
+  last_.group_of_camera[camera] = to;
+}
+
 CameraGroupingResult CameraGrouper::Update(std::int64_t frame, const CameraOverlap& overlap) {
   if (num_cameras_ == 0) {
     num_cameras_ = static_cast<int>(overlap.p_world_cam.size());

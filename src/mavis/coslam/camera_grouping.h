@@ -68,6 +68,12 @@ class CameraGrouper {
   // set_initial_mean_distance was called). Bad sizes or values throw InputError.
   CameraGroupingResult Update(std::int64_t frame, const CameraOverlap& overlap);
 
+  // Camera `camera` was placed in the map frame of `with_camera` (a lost camera re-initialised
+  // from it): it belongs to that camera's group from now on, so the next Update links the two by
+  // the keep thresholds; no merge event, no map merge (their map is one already). Before the
+  // first Update, or for the same group, nothing changes; bad indices throw InputError.
+  void Rejoin(int camera, int with_camera);
+
   void set_initial_mean_distance(double distance_m);
   const CameraGroupingResult& last() const { return last_; }
 

@@ -57,6 +57,9 @@ struct CameraHealth {
   double reprojection_rms_px = 0.0;  // over the static inliers
   bool inter_camera_pose = false;    // pose refined jointly over shared dynamic points
   int frames_without_data = 0;
+  // A lost camera the map could not register, placed at this step from this camera's view
+  // (their essential matrix, scaled by its mapped points); -1: not.
+  int placed_from = -1;
 };
 
 struct CameraResult {

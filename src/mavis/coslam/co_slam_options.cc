@@ -7,6 +7,7 @@ namespace mavis::coslam {
 void CoSlamOptions::Check() const {
   MAVIS_CHECK_OPTION_GE(init_min_matches, 8);
   MAVIS_CHECK_OPTION_GE(init_min_points, 5);
+  MAVIS_CHECK_OPTION_GE(place_min_scale_points, 0);
   MAVIS_CHECK_OPTION_GT(init_max_epipolar_px, 0.0);
   MAVIS_CHECK_OPTION_GE(init_min_angle_deg, 0.0);
   MAVIS_CHECK_OPTION_GT(pose_pixel_variance, 0.0);

@@ -42,6 +42,10 @@ struct CoSlamOptions {
   int max_missing_frames = 0;     // frames without data before kLost (0: the first one)
   bool refine_points = true;      // sequential EKF update of static inliers (seqTriangulate)
   int register_min_inliers = 20;  // registering a new or lost camera by descriptors + PnP
+  // A lost camera the map cannot register is placed from a posed camera it overlaps with (the
+  // essential matrix of their matches), scaled by at least this many of their matches that are
+  // mapped points of that camera (mavis addition; 0: off; pose_stage.cc).
+  int place_min_scale_points = 6;
   // Re-finding static map points by projection (mavis addition, CoSLAM re-finds none): after a
   // camera's pose, every static point it does not track now is projected with that pose and
   // matched by descriptor to an untracked feature within this radius; the pose is then solved

@@ -573,8 +573,12 @@ CoSlamDatasetResult RunCoSlamOnDataset(const fs::path& dataset, const CoSlamData
       const coslam::CameraResult& cr = step.cameras[c];
       const std::string state(coslam::ToString(cr.state));
       if (state != last_state[c]) {
+        std::string why = cr.reason;
+        if (cr.health.placed_from >= 0 && cr.health.placed_from < static_cast<int>(n)) {
+          why = "placed from " + r.cameras[cr.health.placed_from].ref.Label() + "'s view";
+        }
         r.events.push_back(fmt::format("{:.3f} s: {} {}{}", t_s, r.cameras[c].ref.Label(), state,
-                                       cr.reason.empty() ? "" : " (" + cr.reason + ")"));
+                                       why.empty() ? "" : " (" + why + ")"));
         last_state[c] = state;
       }
       if (cr.pose_valid) r.cameras[c].estimate.push_back({t_ns, cr.T_world_cam});

@@ -313,9 +313,14 @@ FollowResult RunFollow(const sim::Scenario& scenario, const FollowOptions& optio
         FollowRobotSample rs;
         rs.camera_state = std::string(coslam::ToString(cam.state));
         if (rs.camera_state != rt.last_state) {
-          result.events.push_back(fmt::format(
-              "{:.2f} s: {}: camera {}{}", ToSeconds(t_exp - start_ns), result.robots[r],
-              rs.camera_state, cam.reason.empty() ? "" : " (" + cam.reason + ")"));
+          std::string why = cam.reason;
+          if (cam.health.placed_from >= 0 &&
+              cam.health.placed_from < static_cast<int>(result.robots.size())) {
+            why = "placed from " + result.robots[cam.health.placed_from] + "'s view";
+          }
+          result.events.push_back(
+              fmt::format("{:.2f} s: {}: camera {}{}", ToSeconds(t_exp - start_ns),
+                          result.robots[r], rs.camera_state, why.empty() ? "" : " (" + why + ")"));
           rt.last_state = rs.camera_state;
         }
         rs.camera_stopped = rt.stop_ns && t_exp >= *rt.stop_ns;

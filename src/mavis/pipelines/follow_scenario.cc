@@ -41,7 +41,7 @@ void ParseOrbit(const Reader& r, const YAML::Node& node, control::OrbitControlle
 void ParseCoSlam(const Reader& r, const YAML::Node& node, coslam::CoSlamOptions* o) {
   r.CheckMap(node, "coslam",
              {"seed", "target_min_points", "max_missing_frames", "target_radius_m",
-              "target_innovation_gate", "refind_radius_px", "active_frames"});
+              "target_innovation_gate", "refind_radius_px", "active_frames", "ba_in_background"});
   const int seed = r.Int(node, "seed", static_cast<int>(o->seed));
   if (seed < 0) r.Fail(node["seed"], "'seed' must be >= 0");
   o->seed = static_cast<std::uint64_t>(seed);
@@ -52,6 +52,7 @@ void ParseCoSlam(const Reader& r, const YAML::Node& node, coslam::CoSlamOptions*
       r.NonNegative(node, "target_innovation_gate", o->target.innovation_gate);
   o->refind_radius_px = r.NonNegative(node, "refind_radius_px", o->refind_radius_px);
   o->active_frames = r.Int(node, "active_frames", o->active_frames);
+  o->ba_in_background = r.Bool(node, "ba_in_background", o->ba_in_background);
 }
 
 void ParseEvents(const Reader& r, const YAML::Node& node, FollowOptions* o) {

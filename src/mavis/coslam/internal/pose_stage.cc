@@ -11,9 +11,12 @@
 #include <opencv2/core.hpp>
 
 #include "mavis/coslam/camera_pose_estimator.h"
+#include "mavis/coslam/epipolar_matcher.h"
 #include "mavis/coslam/internal/system_state.h"
 #include "mavis/features/matcher.h"
+#include "mavis/geometry/essential.h"
 #include "mavis/geometry/pnp.h"
+#include "mavis/geometry/triangulation.h"
 
 namespace mavis::coslam::internal {
 namespace {
@@ -131,6 +134,132 @@ bool Register(SystemState* s, int c) {
   return true;
 }
 
+// A lost camera c that the map cannot place (too few mapped points in its view: a lost camera
+// maps nothing, so it would stay lost) is placed from a tracking camera a it overlaps with, as
+// the map was started: the essential matrix of their descriptor matches gives the relative pose
+// up to scale, and the inliers whose feature in a has a static point give the scale (their
+// distances from a in the map against the unit-baseline triangulation). The inliers become c's
+// associations: to the point a sees, or to a new static point triangulated from the two views.
+// The pose solve that follows checks the placement.
+bool PlaceFromCamera(SystemState* s, int c, int a) {
+  const CoSlamOptions& o = s->options;
+  CameraSlot& cam = s->cameras[c];
+  const CameraSlot& ref = s->cameras[a];
+  const CameraFeatures& fc = cam.features;
+  const CameraFeatures& fa = ref.features;
+  if (fc.descriptors.empty() || fa.descriptors.empty()) return false;
+  std::vector<std::uint8_t> vc(fc.size()), va(fa.size());
+  for (int i = 0; i < fc.size(); ++i) vc[i] = fc.has_descriptor(i) && cam.xn_ok[i];
+  for (int i = 0; i < fa.size(); ++i) va[i] = fa.has_descriptor(i) && ref.xn_ok[i];
+  features::MatchOptions mo;
+  mo.max_ratio = o.descriptor_ratio;
+  mo.mutual = true;
+  mo.max_distance = o.max_descriptor_distance;
+  std::vector<std::pair<int, int>> pairs;  // (a's feature, c's feature)
+  for (const features::Match& m : features::MatchBinary(fa.descriptors, fc.descriptors, mo, va, vc))
+    pairs.emplace_back(m.query, m.train);
+  if (static_cast<int>(pairs.size()) < o.init_min_matches) return false;
+  EssentialOptions eo;
+  eo.max_error_px = o.init_max_epipolar_px;
+  eo.focal_px = 0.5 * (ref.focal_px + cam.focal_px);
+  eo.ransac.seed = o.seed + static_cast<std::uint64_t>(s->frame) * 16 + c;
+  std::vector<Eigen::Vector2d> xa, xc;
+  EssentialResult E;
+  RelativePose rel;
+  const auto solve = [&] {
+    xa.clear();
+    xc.clear();
+    for (const auto& [i, j] : pairs) {
+      xa.push_back(ref.xn[i]);
+      xc.push_back(cam.xn[j]);
+    }
+    E = EstimateEssential(xa, xc, eo);
+    if (!E.success) return false;
+    rel = RecoverRelativePose(E.model, xa, xc, E.inlier_mask);
+    return rel.success;
+  };
+  // As the initialiser: the unconstrained matches are seeds, then every feature is searched
+  // along the epipolar lines of their relative pose.
+  if (!solve() || E.num_inliers < o.init_min_matches / 2) return false;
+  {
+    EpipolarMatchSide side_a, side_c;
+    std::vector<int> index_a, index_c;
+    side_a.focal_px = ref.focal_px;
+    side_c.focal_px = cam.focal_px;
+    side_c.T_world_cam = rel.T_2_1.inverse();
+    for (int i = 0; i < fa.size(); ++i) {
+      if (!va[i]) continue;
+      index_a.push_back(i);
+      side_a.xn.push_back(ref.xn[i]);
+      side_a.descriptors.push_back(fa.descriptors.row(i));
+    }
+    for (int i = 0; i < fc.size(); ++i) {
+      if (!vc[i]) continue;
+      index_c.push_back(i);
+      side_c.xn.push_back(cam.xn[i]);
+      side_c.descriptors.push_back(fc.descriptors.row(i));
+    }
+    EpipolarMatchOptions em;
+    em.band_px = 2.0 * o.init_max_epipolar_px;
+    em.max_distance = o.max_descriptor_distance;
+    em.max_ratio = o.descriptor_ratio;
+    std::vector<std::pair<int, int>> more;
+    for (const EpipolarMatch& m : MatchAlongEpipolarLines(side_a, side_c, em))
+      more.emplace_back(index_a[m.a], index_c[m.b]);
+    if (more.size() > pairs.size()) pairs = std::move(more);
+  }
+  if (!solve() || E.num_inliers < o.init_min_points) return false;
+  // In a's camera frame with a unit baseline.
+  const std::vector<SE3d> T_cam_a = {SE3d(), rel.T_2_1};
+  TriangulationOptions to;
+  to.focal_px = eo.focal_px;
+  to.min_angle_deg = o.init_min_angle_deg;
+  to.max_error_px = o.triangulation_max_error_px;
+  const SE3d T_a_world = ref.T_world_cam.inverse();
+  std::vector<TriangulatedPoint> tri(pairs.size());
+  std::vector<double> ratios;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!rel.in_front_mask[k]) continue;
+    tri[k] = TriangulatePoint(T_cam_a, std::vector<Eigen::Vector2d>{xa[k], xc[k]}, to);
+    if (!tri[k].ok()) continue;
+    const TrackRecord& ra = ref.tracks.at(fa.track_ids[pairs[k].first]);
+    const MapPoint* p = ra.point == kInvalidPointId ? nullptr : s->FindPoint(ra.point);
+    if (p == nullptr || p->machine.state() != MapPointState::kStatic) continue;
+    ratios.push_back((T_a_world * p->estimate.p_world).norm() / tri[k].point_world.norm());
+  }
+  if (static_cast<int>(ratios.size()) < o.place_min_scale_points) return false;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  const double scale = ratios[ratios.size() / 2];
+  const int agreeing = static_cast<int>(std::count_if(
+      ratios.begin(), ratios.end(), [scale](double r) { return std::abs(r / scale - 1.0) < 0.1; }));
+  if (!(scale > 0.0) || 2 * agreeing < static_cast<int>(ratios.size())) return false;
+
+  const SE3d T_a_c = rel.T_2_1.inverse();
+  cam.T_world_cam = ref.T_world_cam * SE3d(T_a_c.rotation(), scale * T_a_c.translation());
+  const std::vector<SE3d> T_cam_world = {T_a_world, cam.T_world_cam.inverse()};
+  const Eigen::Matrix3d R = ref.T_world_cam.rotation().matrix();
+  CameraSlot& ref_mut = s->cameras[a];
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!tri[k].ok()) continue;
+    TrackRecord& rc = cam.tracks.at(fc.track_ids[pairs[k].second]);
+    TrackRecord& ra = ref_mut.tracks.at(fa.track_ids[pairs[k].first]);
+    if (ra.point != kInvalidPointId) {
+      const MapPoint* p = s->FindPoint(ra.point);
+      if (p != nullptr && p->machine.state() == MapPointState::kStatic) rc.point = ra.point;
+      continue;
+    }
+    PointEstimate e;
+    e.p_world = ref.T_world_cam * (scale * tri[k].point_world);
+    e.covariance = scale * scale * R * tri[k].covariance * R.transpose();
+    if (!PlausiblePoint(o, e.p_world, T_cam_world, o.init_min_angle_deg)) continue;
+    const PointId id = s->AddPoint(e, MapPointState::kStatic);
+    s->points.at(id).descriptor = fa.descriptors.row(pairs[k].first).clone();
+    ra.point = id;
+    rc.point = id;
+  }
+  return true;
+}
+
 // Static points camera c does not track now, projected with T_world_cam and matched by
 // descriptor to its untracked features near the projection (best within the radius, ratio to
 // the second best, one feature per point); the matches become track associations. Returns how
@@ -206,9 +335,76 @@ SE3d PredictPose(const CameraSlot& cam) {
 
 }  // namespace
 
+// The pose of camera c from its associations (tracked, registered or placed), predicted from its
+// motion while it tracks.
+void SolvePose(SystemState* s, int c, bool was_tracking, bool had_pose) {
+  CameraSlot& cam = s->cameras[c];
+  std::vector<PoseCorrespondence> corr;
+  std::vector<std::pair<PointId, int>> which;
+  StaticCorrespondences(s, c, &corr, &which);
+  const SE3d predicted = was_tracking ? PredictPose(cam) : cam.T_world_cam;
+  CameraPoseOptions po = PoseOptions(*s, c);
+  CameraPoseResult r = EstimateCameraPose(*cam.model, predicted, corr, po);
+  if (r.success && RefindPoints(s, c, r.T_world_cam) > 0) {
+    // Once more with the re-found points; the first solve stands if this one fails.
+    std::vector<PoseCorrespondence> corr2;
+    std::vector<std::pair<PointId, int>> which2;
+    StaticCorrespondences(s, c, &corr2, &which2);
+    CameraPoseResult r2 = EstimateCameraPose(*cam.model, r.T_world_cam, corr2, po);
+    std::unordered_set<PointId> before;
+    for (const auto& [id, i] : which) before.insert(id);
+    // A re-found association that is no inlier is a wrong match, not evidence against its
+    // point: cut it rather than let the point count as a pose outlier.
+    std::vector<PoseCorrespondence> corr3;
+    std::vector<std::pair<PointId, int>> which3;
+    std::vector<char> mask3;
+    for (std::size_t k = 0; k < which2.size(); ++k) {
+      const bool refound = !before.contains(which2[k].first);
+      if (refound && !(r2.success && r2.inlier_mask[k])) {
+        cam.tracks.at(cam.features.track_ids[which2[k].second]).point = kInvalidPointId;
+        continue;
+      }
+      corr3.push_back(corr2[k]);
+      which3.push_back(which2[k]);
+      if (r2.success) mask3.push_back(r2.inlier_mask[k]);
+    }
+    if (r2.success) {
+      r = std::move(r2);
+      r.inlier_mask = std::move(mask3);
+      corr = std::move(corr3);
+      which = std::move(which3);
+      cam.health.num_refound = static_cast<int>(which.size()) - static_cast<int>(before.size());
+    }
+  }
+  if (r.success && s->frame == s->initial_frame && had_pose && was_tracking) {
+    // Initialised this step: the initialiser's pose stands, its points were triangulated
+    // from it (the solve only gates).
+    r.T_world_cam = cam.T_world_cam;
+  }
+  if (r.success) {
+    if (had_pose && was_tracking) {
+      cam.T_world_cam_previous = cam.T_world_cam;
+      cam.has_previous = true;
+    } else {
+      cam.has_previous = false;  // no motion to extrapolate across a gap
+    }
+    AcceptPose(s, c, r, corr, which);
+    return;
+  }
+  cam.pose_valid = false;
+  cam.health.num_static_inliers = 0;
+  cam.health.num_static_outliers = static_cast<int>(corr.size());
+  cam.reason = r.message;
+  if (was_tracking && ++cam.failed_frames >= s->options.lost_after_frames) {
+    cam.state = CameraState::kLost;
+    cam.has_previous = false;
+  }
+}
+
 void EstimatePoses(SystemState* s) {
   // A background bundle adjustment whose step has come corrects the map and the poses first.
   ApplyPendingBundleAdjustment(s);
+  std::vector<int> unplaced;
   for (int c = 0; c < s->num_cameras(); ++c) {
     CameraSlot& cam = s->cameras[c];
     cam.static_inliers.clear();
@@ -217,67 +413,27 @@ void EstimatePoses(SystemState* s) {
     const bool had_pose = cam.pose_valid;
     if (!was_tracking && !Register(s, c)) {
       cam.pose_valid = false;
+      unplaced.push_back(c);
       continue;  // reason set by Register; the state stays
     }
-    std::vector<PoseCorrespondence> corr;
-    std::vector<std::pair<PointId, int>> which;
-    StaticCorrespondences(s, c, &corr, &which);
-    const SE3d predicted = was_tracking ? PredictPose(cam) : cam.T_world_cam;
-    CameraPoseOptions po = PoseOptions(*s, c);
-    CameraPoseResult r = EstimateCameraPose(*cam.model, predicted, corr, po);
-    if (r.success && RefindPoints(s, c, r.T_world_cam) > 0) {
-      // Once more with the re-found points; the first solve stands if this one fails.
-      std::vector<PoseCorrespondence> corr2;
-      std::vector<std::pair<PointId, int>> which2;
-      StaticCorrespondences(s, c, &corr2, &which2);
-      CameraPoseResult r2 = EstimateCameraPose(*cam.model, r.T_world_cam, corr2, po);
-      std::unordered_set<PointId> before;
-      for (const auto& [id, i] : which) before.insert(id);
-      // A re-found association that is no inlier is a wrong match, not evidence against its
-      // point: cut it rather than let the point count as a pose outlier.
-      std::vector<PoseCorrespondence> corr3;
-      std::vector<std::pair<PointId, int>> which3;
-      std::vector<char> mask3;
-      for (std::size_t k = 0; k < which2.size(); ++k) {
-        const bool refound = !before.contains(which2[k].first);
-        if (refound && !(r2.success && r2.inlier_mask[k])) {
-          cam.tracks.at(cam.features.track_ids[which2[k].second]).point = kInvalidPointId;
-          continue;
-        }
-        corr3.push_back(corr2[k]);
-        which3.push_back(which2[k]);
-        if (r2.success) mask3.push_back(r2.inlier_mask[k]);
+    SolvePose(s, c, was_tracking, had_pose);
+  }
+  // Cameras the map could not place, from the cameras posed this step.
+  if (s->options.place_min_scale_points <= 0) return;
+  for (int c : unplaced) {
+    for (int a = 0; a < s->num_cameras(); ++a) {
+      const CameraSlot& ref = s->cameras[a];
+      if (a == c || !ref.has_data || !ref.pose_valid || ref.state != CameraState::kTracking) {
+        continue;
       }
-      if (r2.success) {
-        r = std::move(r2);
-        r.inlier_mask = std::move(mask3);
-        corr = std::move(corr3);
-        which = std::move(which3);
-        cam.health.num_refound = static_cast<int>(which.size()) - static_cast<int>(before.size());
+      if (!PlaceFromCamera(s, c, a)) continue;
+      SolvePose(s, c, false, false);
+      if (s->cameras[c].pose_valid) {
+        s->cameras[c].reason.clear();
+        s->cameras[c].health.placed_from = a;
+        s->grouper.Rejoin(c, a);
+        break;
       }
-    }
-    if (r.success && s->frame == s->initial_frame && had_pose && was_tracking) {
-      // Initialised this step: the initialiser's pose stands, its points were triangulated
-      // from it (the solve only gates).
-      r.T_world_cam = cam.T_world_cam;
-    }
-    if (r.success) {
-      if (had_pose && was_tracking) {
-        cam.T_world_cam_previous = cam.T_world_cam;
-        cam.has_previous = true;
-      } else {
-        cam.has_previous = false;  // no motion to extrapolate across a gap
-      }
-      AcceptPose(s, c, r, corr, which);
-      continue;
-    }
-    cam.pose_valid = false;
-    cam.health.num_static_inliers = 0;
-    cam.health.num_static_outliers = static_cast<int>(corr.size());
-    cam.reason = r.message;
-    if (was_tracking && ++cam.failed_frames >= s->options.lost_after_frames) {
-      cam.state = CameraState::kLost;
-      cam.has_previous = false;
     }
   }
 }
