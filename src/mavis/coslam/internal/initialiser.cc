@@ -85,6 +85,34 @@ void RefineTwoView(double focal_a_px, double focal_b_px, double huber_px,
 
 }  // namespace
 
+std::vector<std::pair<int, int>> MatchCamerasAlongEpipolarLines(const SystemState& s, int a, int b,
+                                                                const SE3d& T_world_a,
+                                                                const SE3d& T_world_b) {
+  const CameraSlot* cams[2] = {&s.cameras[a], &s.cameras[b]};
+  EpipolarMatchSide side[2];
+  std::vector<int> index[2];
+  side[0].T_world_cam = T_world_a;
+  side[1].T_world_cam = T_world_b;
+  for (int k = 0; k < 2; ++k) {
+    const CameraSlot& cam = *cams[k];
+    side[k].focal_px = cam.focal_px;
+    for (int i = 0; i < cam.features.size(); ++i) {
+      if (!cam.xn_ok[i] || !cam.features.has_descriptor(i)) continue;
+      index[k].push_back(i);
+      side[k].xn.push_back(cam.xn[i]);
+      side[k].descriptors.push_back(cam.features.descriptors.row(i));
+    }
+  }
+  EpipolarMatchOptions mo;
+  mo.band_px = 2.0 * s.options.init_max_epipolar_px;
+  mo.max_distance = s.options.max_descriptor_distance;
+  mo.max_ratio = s.options.descriptor_ratio;
+  std::vector<std::pair<int, int>> pairs;
+  for (const EpipolarMatch& m : coslam::MatchAlongEpipolarLines(side[0], side[1], mo))
+    pairs.emplace_back(index[0][m.a], index[1][m.b]);
+  return pairs;
+}
+
 bool TryInitialise(SystemState* s, std::string* reason) {
   const CoSlamOptions& o = s->options;
   PairMatches best;
@@ -103,34 +131,8 @@ bool TryInitialise(SystemState* s, std::string* reason) {
   }
   CameraSlot& ca = s->cameras[best.a];
   CameraSlot& cb = s->cameras[best.b];
-  // Both cameras' features with descriptors, for matching along the epipolar lines of poses.
   const auto match_along_epipolar_lines = [&](const SE3d& T_world_a, const SE3d& T_world_b) {
-    EpipolarMatchSide side_a, side_b;
-    std::vector<int> index_a, index_b;
-    side_a.T_world_cam = T_world_a;
-    side_b.T_world_cam = T_world_b;
-    side_a.focal_px = ca.focal_px;
-    side_b.focal_px = cb.focal_px;
-    for (int i = 0; i < ca.features.size(); ++i) {
-      if (!ca.xn_ok[i] || !ca.features.has_descriptor(i)) continue;
-      index_a.push_back(i);
-      side_a.xn.push_back(ca.xn[i]);
-      side_a.descriptors.push_back(ca.features.descriptors.row(i));
-    }
-    for (int j = 0; j < cb.features.size(); ++j) {
-      if (!cb.xn_ok[j] || !cb.features.has_descriptor(j)) continue;
-      index_b.push_back(j);
-      side_b.xn.push_back(cb.xn[j]);
-      side_b.descriptors.push_back(cb.features.descriptors.row(j));
-    }
-    EpipolarMatchOptions mo;
-    mo.band_px = 2.0 * o.init_max_epipolar_px;
-    mo.max_distance = o.max_descriptor_distance;
-    mo.max_ratio = o.descriptor_ratio;
-    std::vector<std::pair<int, int>> pairs;
-    for (const EpipolarMatch& m : MatchAlongEpipolarLines(side_a, side_b, mo))
-      pairs.emplace_back(index_a[m.a], index_b[m.b]);
-    return pairs;
+    return MatchCamerasAlongEpipolarLines(*s, best.a, best.b, T_world_a, T_world_b);
   };
 
   std::vector<std::pair<int, int>> pairs;

@@ -11,7 +11,6 @@
 #include <opencv2/core.hpp>
 
 #include "mavis/coslam/camera_pose_estimator.h"
-#include "mavis/coslam/epipolar_matcher.h"
 #include "mavis/coslam/internal/system_state.h"
 #include "mavis/features/matcher.h"
 #include "mavis/geometry/essential.h"
@@ -181,33 +180,9 @@ bool PlaceFromCamera(SystemState* s, int c, int a) {
   // As the initialiser: the unconstrained matches are seeds, then every feature is searched
   // along the epipolar lines of their relative pose.
   if (!solve() || E.num_inliers < o.init_min_matches / 2) return false;
-  {
-    EpipolarMatchSide side_a, side_c;
-    std::vector<int> index_a, index_c;
-    side_a.focal_px = ref.focal_px;
-    side_c.focal_px = cam.focal_px;
-    side_c.T_world_cam = rel.T_2_1.inverse();
-    for (int i = 0; i < fa.size(); ++i) {
-      if (!va[i]) continue;
-      index_a.push_back(i);
-      side_a.xn.push_back(ref.xn[i]);
-      side_a.descriptors.push_back(fa.descriptors.row(i));
-    }
-    for (int i = 0; i < fc.size(); ++i) {
-      if (!vc[i]) continue;
-      index_c.push_back(i);
-      side_c.xn.push_back(cam.xn[i]);
-      side_c.descriptors.push_back(fc.descriptors.row(i));
-    }
-    EpipolarMatchOptions em;
-    em.band_px = 2.0 * o.init_max_epipolar_px;
-    em.max_distance = o.max_descriptor_distance;
-    em.max_ratio = o.descriptor_ratio;
-    std::vector<std::pair<int, int>> more;
-    for (const EpipolarMatch& m : MatchAlongEpipolarLines(side_a, side_c, em))
-      more.emplace_back(index_a[m.a], index_c[m.b]);
-    if (more.size() > pairs.size()) pairs = std::move(more);
-  }
+  std::vector<std::pair<int, int>> more =
+      MatchCamerasAlongEpipolarLines(*s, a, c, SE3d(), rel.T_2_1.inverse());
+  if (more.size() > pairs.size()) pairs = std::move(more);
   if (!solve() || E.num_inliers < o.init_min_points) return false;
   // In a's camera frame with a unit baseline.
   const std::vector<SE3d> T_cam_a = {SE3d(), rel.T_2_1};

@@ -175,6 +175,13 @@ bool PlausiblePoint(const CoSlamOptions& o, const Eigen::Vector3d& p_world,
 void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation& obs,
                    int keep_frames);
 
+// The features of cameras a and b that have descriptors, matched along the epipolar lines of
+// the poses T_world_a, T_world_b (a band of 2 init_max_epipolar_px): pairs of feature indices
+// (a's, b's). The initialiser's and a lost camera's placement's second matching.
+std::vector<std::pair<int, int>> MatchCamerasAlongEpipolarLines(
+    const SystemState& s, int a, int b, const SE3d& T_world_a,
+    const SE3d& T_world_b);  // initialiser.cc
+
 // Stages, in the order CoSlamSystem runs them.
 bool TryInitialise(SystemState* s, std::string* reason);  // initialiser.cc
 void EstimatePoses(SystemState* s);                       // pose_stage.cc
