@@ -22,9 +22,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What the loop on estimates measures on this 30 s run now (range 0.10 m, spacing 4.3 deg, in
-// view 100 %, target 0.17 m RMS over the steps with > 10 points, ATE 0.08 / 0.12 m;
-// docs/coslam.md) with a margin, so that a regression fails. Before the target-velocity
+// What the loop on estimates measures on this 30 s run now (range 0.10 m, spacing 3.1 deg, in
+// view 100 %, target 0.04 m RMS over the steps with > 10 points, ATE 0.025 / 0.034 m; with the
+// bundle adjustment in the background 0.19 m, 5.7 deg, 0.22 m, 0.074 / 0.116 m; docs/coslam.md)
+// with a margin, so that a regression fails. Before the target-velocity
 // feed-forward of the orbit controller the range was 0.46 m and the spacing 8.2 deg (its lag
 // behind the moving target).
 constexpr double kFollowE2eRangeRms = 0.2;    // m
@@ -61,13 +62,8 @@ bool Follow(FollowScenario& s, FollowResult* result, FollowMetrics* metrics) {
   return true;
 }
 
-TEST(FollowE2e, TwoRobotsOrbitTheMovingTargetOnTheirEstimates) {
-  FollowScenario s = LoadFollowScenario(ScenarioPath(), Duration(30.0));
-  ASSERT_FALSE(s.follow.controller_on_truth);  // the controllers see only estimates
-  s.follow.settle_s = 15.0;
-  FollowResult r;
-  FollowMetrics m;
-  if (!Follow(s, &r, &m)) GTEST_SKIP() << "no OpenGL context on this machine";
+// The goals of the loop on estimates, after the settle time.
+void ExpectOrbitGoals(const FollowMetrics& m) {
   ASSERT_GE(m.init_s, 0.0) << "the map never initialised";
   EXPECT_LE(m.init_s, 0.5);
   EXPECT_GT(m.ticks_after_settle, 100);
@@ -88,6 +84,36 @@ TEST(FollowE2e, TwoRobotsOrbitTheMovingTargetOnTheirEstimates) {
   for (std::size_t i = 0; i < m.ate_m.size(); ++i) {
     EXPECT_LT(m.ate_m[i], kFollowE2eAte) << "robot " << i;
   }
+}
+
+TEST(FollowE2e, TwoRobotsOrbitTheMovingTargetOnTheirEstimates) {
+  FollowScenario s = LoadFollowScenario(ScenarioPath(), Duration(30.0));
+  ASSERT_FALSE(s.follow.controller_on_truth);  // the controllers see only estimates
+  s.follow.settle_s = 15.0;
+  FollowResult r;
+  FollowMetrics m;
+  if (!Follow(s, &r, &m)) GTEST_SKIP() << "no OpenGL context on this machine";
+  ExpectOrbitGoals(m);
+}
+
+// The same loop with the bundle adjustment on a worker thread: robot 2 is lost at 3.8 s (15 map
+// points in view) and, the map being unable to register it, placed back from robot 1's view at
+// the next step (docs/coslam.md). Before that placement it stayed lost and both robots held.
+TEST(FollowE2e, TheLoopMeetsItsGoalsWithTheBundleAdjustmentInTheBackground) {
+  FollowScenario s = LoadFollowScenario(ScenarioPath(), Duration(30.0));
+  s.follow.settle_s = 15.0;
+  s.follow.coslam.ba_in_background = true;
+  FollowResult r;
+  FollowMetrics m;
+  if (!Follow(s, &r, &m)) GTEST_SKIP() << "no OpenGL context on this machine";
+  ExpectOrbitGoals(m);
+  int lost = 0, placed = 0;
+  for (const std::string& e : r.events) {
+    lost += e.find("camera lost") != std::string::npos ? 1 : 0;
+    placed += e.find("placed from") != std::string::npos ? 1 : 0;
+  }
+  std::cout << lost << " losses, " << placed << " placements\n";
+  EXPECT_LE(lost, placed);  // every loss ends in a placement (none is also fine)
 }
 
 TEST(FollowE2e, AScenarioWithoutATargetIsReported) {
