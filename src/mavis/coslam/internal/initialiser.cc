@@ -22,24 +22,8 @@ namespace {
 struct PairMatches {
   int a = -1;
   int b = -1;
-  std::vector<features::Match> matches;  // query: a's feature, train: b's
+  std::vector<std::pair<int, int>> matches;  // (a's feature, b's)
 };
-
-PairMatches MatchPair(const SystemState& s, int a, int b) {
-  PairMatches out{a, b, {}};
-  const CameraFeatures& fa = s.cameras[a].features;
-  const CameraFeatures& fb = s.cameras[b].features;
-  if (fa.descriptors.empty() || fb.descriptors.empty()) return out;
-  features::MatchOptions mo;
-  mo.max_ratio = s.options.descriptor_ratio;
-  mo.mutual = true;
-  mo.max_distance = s.options.max_descriptor_distance;
-  std::vector<std::uint8_t> va(fa.size()), vb(fb.size());
-  for (int i = 0; i < fa.size(); ++i) va[i] = fa.has_descriptor(i) && s.cameras[a].xn_ok[i];
-  for (int i = 0; i < fb.size(); ++i) vb[i] = fb.has_descriptor(i) && s.cameras[b].xn_ok[i];
-  out.matches = features::MatchBinary(fa.descriptors, fb.descriptors, mo, va, vb);
-  return out;
-}
 
 struct NewPoint {
   int match = 0;  // into the matched pairs
@@ -85,6 +69,23 @@ void RefineTwoView(double focal_a_px, double focal_b_px, double huber_px,
 
 }  // namespace
 
+std::vector<std::pair<int, int>> MatchCamerasByDescriptor(const SystemState& s, int a, int b) {
+  const CameraFeatures& fa = s.cameras[a].features;
+  const CameraFeatures& fb = s.cameras[b].features;
+  if (fa.descriptors.empty() || fb.descriptors.empty()) return {};
+  features::MatchOptions mo;
+  mo.max_ratio = s.options.descriptor_ratio;
+  mo.mutual = true;
+  mo.max_distance = s.options.max_descriptor_distance;
+  std::vector<std::uint8_t> va(fa.size()), vb(fb.size());
+  for (int i = 0; i < fa.size(); ++i) va[i] = fa.has_descriptor(i) && s.cameras[a].xn_ok[i];
+  for (int i = 0; i < fb.size(); ++i) vb[i] = fb.has_descriptor(i) && s.cameras[b].xn_ok[i];
+  std::vector<std::pair<int, int>> pairs;
+  for (const features::Match& m : features::MatchBinary(fa.descriptors, fb.descriptors, mo, va, vb))
+    pairs.emplace_back(m.query, m.train);
+  return pairs;
+}
+
 std::vector<std::pair<int, int>> MatchCamerasAlongEpipolarLines(const SystemState& s, int a, int b,
                                                                 const SE3d& T_world_a,
                                                                 const SE3d& T_world_b) {
@@ -120,7 +121,7 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     if (!s->cameras[a].has_data) continue;
     for (int b = a + 1; b < s->num_cameras(); ++b) {
       if (!s->cameras[b].has_data) continue;
-      PairMatches m = MatchPair(*s, a, b);
+      PairMatches m{a, b, MatchCamerasByDescriptor(*s, a, b)};
       if (m.matches.size() > best.matches.size()) best = std::move(m);
     }
   }
@@ -188,7 +189,7 @@ bool TryInitialise(SystemState* s, std::string* reason) {
     };
     // Seeds from unconstrained descriptor matching, then every feature searched along the
     // epipolar lines of the seeds' relative pose: wide baselines leave few unconstrained matches.
-    for (const features::Match& m : best.matches) pairs.emplace_back(m.query, m.train);
+    pairs = best.matches;
     EssentialResult E;
     RelativePose rel;
     if (!solve(pairs, &x1, &x2, &E, &rel) || E.num_inliers < o.init_min_matches / 2) {

@@ -139,24 +139,14 @@ bool Register(SystemState* s, int c) {
 // up to scale, and the inliers whose feature in a has a static point give the scale (their
 // distances from a in the map against the unit-baseline triangulation). The inliers become c's
 // associations: to the point a sees, or to a new static point triangulated from the two views.
-// The pose solve that follows checks the placement.
-bool PlaceFromCamera(SystemState* s, int c, int a) {
+// The pose solve that follows checks the placement; `created` gets the new points' ids.
+bool PlaceFromCamera(SystemState* s, int c, int a, std::vector<PointId>* created) {
   const CoSlamOptions& o = s->options;
   CameraSlot& cam = s->cameras[c];
-  const CameraSlot& ref = s->cameras[a];
+  CameraSlot& ref = s->cameras[a];
   const CameraFeatures& fc = cam.features;
   const CameraFeatures& fa = ref.features;
-  if (fc.descriptors.empty() || fa.descriptors.empty()) return false;
-  std::vector<std::uint8_t> vc(fc.size()), va(fa.size());
-  for (int i = 0; i < fc.size(); ++i) vc[i] = fc.has_descriptor(i) && cam.xn_ok[i];
-  for (int i = 0; i < fa.size(); ++i) va[i] = fa.has_descriptor(i) && ref.xn_ok[i];
-  features::MatchOptions mo;
-  mo.max_ratio = o.descriptor_ratio;
-  mo.mutual = true;
-  mo.max_distance = o.max_descriptor_distance;
-  std::vector<std::pair<int, int>> pairs;  // (a's feature, c's feature)
-  for (const features::Match& m : features::MatchBinary(fa.descriptors, fc.descriptors, mo, va, vc))
-    pairs.emplace_back(m.query, m.train);
+  std::vector<std::pair<int, int>> pairs = MatchCamerasByDescriptor(*s, a, c);
   if (static_cast<int>(pairs.size()) < o.init_min_matches) return false;
   EssentialOptions eo;
   eo.max_error_px = o.init_max_epipolar_px;
@@ -213,11 +203,10 @@ bool PlaceFromCamera(SystemState* s, int c, int a) {
   cam.T_world_cam = ref.T_world_cam * SE3d(T_a_c.rotation(), scale * T_a_c.translation());
   const std::vector<SE3d> T_cam_world = {T_a_world, cam.T_world_cam.inverse()};
   const Eigen::Matrix3d R = ref.T_world_cam.rotation().matrix();
-  CameraSlot& ref_mut = s->cameras[a];
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!tri[k].ok()) continue;
     TrackRecord& rc = cam.tracks.at(fc.track_ids[pairs[k].second]);
-    TrackRecord& ra = ref_mut.tracks.at(fa.track_ids[pairs[k].first]);
+    TrackRecord& ra = ref.tracks.at(fa.track_ids[pairs[k].first]);
     if (ra.point != kInvalidPointId) {
       const MapPoint* p = s->FindPoint(ra.point);
       if (p != nullptr && p->machine.state() == MapPointState::kStatic) rc.point = ra.point;
@@ -231,6 +220,7 @@ bool PlaceFromCamera(SystemState* s, int c, int a) {
     s->points.at(id).descriptor = fa.descriptors.row(pairs[k].first).clone();
     ra.point = id;
     rc.point = id;
+    created->push_back(id);
   }
   return true;
 }
@@ -401,7 +391,8 @@ void EstimatePoses(SystemState* s) {
       if (a == c || !ref.has_data || !ref.pose_valid || ref.state != CameraState::kTracking) {
         continue;
       }
-      if (!PlaceFromCamera(s, c, a)) continue;
+      std::vector<PointId> created;
+      if (!PlaceFromCamera(s, c, a, &created)) continue;
       SolvePose(s, c, false, false);
       if (s->cameras[c].pose_valid) {
         s->cameras[c].reason.clear();
@@ -409,6 +400,9 @@ void EstimatePoses(SystemState* s) {
         s->grouper.Rejoin(c, a);
         break;
       }
+      // A placement the pose solve refuses leaves no points behind.
+      for (PointId id : created) s->points.erase(id);
+      s->DropDanglingAssociations();
     }
   }
 }

@@ -175,6 +175,10 @@ bool PlausiblePoint(const CoSlamOptions& o, const Eigen::Vector3d& p_world,
 void AppendHistory(std::deque<TrackObservation>* history, const TrackObservation& obs,
                    int keep_frames);
 
+// The features of cameras a and b with descriptors, matched by descriptor (mutual best, ratio
+// test): pairs of feature indices (a's, b's).
+std::vector<std::pair<int, int>> MatchCamerasByDescriptor(const SystemState& s, int a,
+                                                          int b);  // initialiser.cc
 // The features of cameras a and b that have descriptors, matched along the epipolar lines of
 // the poses T_world_a, T_world_b (a band of 2 init_max_epipolar_px): pairs of feature indices
 // (a's, b's). The initialiser's and a lost camera's placement's second matching.
